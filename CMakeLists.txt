@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.25)
+project(tdes VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(TDES_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TDES_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TDES_WERROR "Treat warnings as errors" OFF)
+option(TDES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# dependencies come only from Debian packages; mujoco is pinned to the 2.2 API
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(mujoco 2.2.2 REQUIRED)
+if(NOT mujoco_VERSION VERSION_EQUAL 2.2.2)
+  message(FATAL_ERROR "tdes targets the MuJoCo 2.2.2 API, found ${mujoco_VERSION}")
+endif()
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(OpenMP REQUIRED)
+
+include(cmake/Warnings.cmake)
+
+# the source revision is baked into checkpoints and reports
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE TDES_SOURCE_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT TDES_SOURCE_REVISION)
+  set(TDES_SOURCE_REVISION "unknown")
+endif()
+
+file(GLOB_RECURSE TDES_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/*.cc)
+add_library(tdes STATIC ${TDES_LIB_SOURCES})
+add_library(tdes::tdes ALIAS tdes)
+target_include_directories(tdes PUBLIC ${CMAKE_SOURCE_DIR}/lib)
+target_compile_definitions(tdes PUBLIC
+  TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets"
+  TDES_SOURCE_REVISION="${TDES_SOURCE_REVISION}")
+target_link_libraries(tdes PUBLIC
+  Eigen3::Eigen mujoco::mujoco yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
+  CLI11::CLI11 OpenMP::OpenMP_CXX)
+tdes_set_warnings(tdes)
+
+# thin apps: one folder each, one main.cc
+file(GLOB TDES_APP_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/apps/*)
+foreach(app_dir ${TDES_APP_DIRS})
+  if(EXISTS ${app_dir}/main.cc)
+    get_filename_component(app ${app_dir} NAME)
+    add_executable(${app} ${app_dir}/main.cc)
+    target_link_libraries(${app} PRIVATE tdes::tdes)
+    tdes_set_warnings(${app})
+  endif()
+endforeach()
+
+if(TDES_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TDES_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

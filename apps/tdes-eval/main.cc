@@ -1,0 +1,108 @@
+// tdes-eval: list tasks, evaluate policies (and, later, statistics over results).
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "tdes/core/app.h"
+#include "tdes/core/error.h"
+#include "tdes/env/registry.h"
+#include "tdes/eval/evaluate.h"
+
+namespace {
+
+void WriteJsonFile(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  if (!out) throw tdes::UsageError("cannot write " + path);
+  out << j.dump(2) << "\n";
+}
+
+int RunTasks(bool json) {
+  if (json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& t : tdes::Tasks()) list.push_back(tdes::ToJson(t.spec));
+    std::cout << list.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%-12s %4s %4s %9s %4s %9s %6s  %s\n", "task", "obs", "act", "physics", "dec",
+              "control", "steps", "description");
+  for (const auto& t : tdes::Tasks()) {
+    const auto& s = t.spec;
+    std::printf("%-12s %4d %4d %9.5f %4d %9.5f %6d  %s\n", s.name.c_str(), s.obs_dim,
+                s.action_dim, s.physics_dt, s.decimation, s.control_dt(), s.episode_steps,
+                s.description.c_str());
+  }
+  return 0;
+}
+
+struct PolicyArgs {
+  std::string task, policy, checkpoint, json;
+  int episodes = 100;
+  std::uint64_t seed = 1000000;
+  int threads = 0;
+};
+
+int RunPolicy(const PolicyArgs& a) {
+  if (a.episodes <= 0) {
+    throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
+  }
+  if (!a.checkpoint.empty()) {
+    throw tdes::UsageError("--checkpoint needs PPO checkpoints, which this build cannot read yet");
+  }
+  if (a.task.empty()) throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
+  const tdes::TaskEntry& task = tdes::FindTask(a.task);
+  tdes::BatchPolicy policy;
+  if (a.policy == "scripted") {
+    policy = tdes::ScriptedPolicy();
+  } else if (a.policy == "zero") {
+    policy = tdes::ZeroPolicy();
+  } else {
+    throw tdes::UsageError("unknown policy '" + a.policy + "' (valid: scripted, zero)");
+  }
+  tdes::EvalOptions options;
+  options.episodes = a.episodes;
+  options.seed = a.seed;
+  options.threads = a.threads;
+  tdes::EvalResult result = tdes::Evaluate(task, tdes::LoadTaskModel(task), policy, options);
+  result.policy = a.policy;
+  const nlohmann::json j = tdes::ToJson(result);
+  if (!a.json.empty()) WriteJsonFile(a.json, j);
+  std::printf("%s %s: success %.3f (any %.3f), return %.3f +- %.3f, %lld steps, %.0f steps/s, "
+              "%lld unstable resets\n",
+              result.task.c_str(), result.policy.c_str(), result.success_rate,
+              result.success_any_rate, result.mean_return, result.std_return,
+              static_cast<long long>(result.env_steps), result.steps_per_second,
+              static_cast<long long>(result.unstable_resets));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tdes-eval: list tasks, evaluate policies, compute statistics", "tdes-eval"};
+  app.require_subcommand(1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+
+  bool tasks_json = false;
+  CLI::App* tasks = app.add_subcommand("tasks", "list every registered task");
+  tasks->add_flag("--json", tasks_json, "print the task specs as JSON");
+
+  PolicyArgs pa;
+  CLI::App* policy = app.add_subcommand("policy", "evaluate a policy on a task");
+  policy->add_option("--task", pa.task, "task name (see tdes-eval tasks)");
+  policy->add_option("--policy", pa.policy, "scripted | zero")->default_val("scripted");
+  policy->add_option("--checkpoint", pa.checkpoint, "evaluate a checkpoint's policy");
+  policy->add_option("--episodes", pa.episodes, "number of episodes")->default_val(100);
+  policy->add_option("--seed", pa.seed, "evaluation seed")->default_val(1000000);
+  policy->add_option("--threads", pa.threads, "OpenMP threads (0 = all cores)")->default_val(0);
+  policy->add_option("--json", pa.json, "write the eval JSON here");
+
+  return tdes::RunApp(app, argc, argv, [&] {
+    tdes::SetLogLevel(log_level);
+    if (*tasks) return RunTasks(tasks_json);
+    return RunPolicy(pa);
+  });
+}

@@ -1,0 +1,12 @@
+# warnings for project targets; -Werror in CI (TDES_WERROR=ON)
+function(tdes_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(TDES_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(TDES_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()

@@ -1,0 +1,52 @@
+#include "tdes/core/app.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <exception>
+
+#include "tdes/core/error.h"
+
+namespace tdes {
+namespace {
+
+void PrintError(const CLI::App& app, const std::string& message) {
+  std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), message.c_str());
+}
+
+}  // namespace
+
+int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    PrintError(app, std::string(e.what()) + " (see --help)");
+    return kExitUsage;
+  }
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    PrintError(app, e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    PrintError(app, e.what());
+    return kExitRuntime;
+  }
+}
+
+void SetLogLevel(const std::string& level) {
+  const auto parsed = spdlog::level::from_str(level);
+  if (parsed == spdlog::level::off && level != "off") {
+    throw UsageError("unknown log level '" + level +
+                     "' (valid: trace, debug, info, warn, error, critical, off)");
+  }
+  spdlog::set_level(parsed);
+}
+
+}  // namespace tdes

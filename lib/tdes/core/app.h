@@ -1,0 +1,25 @@
+// Shared plumbing for the thin apps: exit codes and log setup.
+//
+// Exit codes (design notes): 0 success; 2 bad usage, config or input (one line on stderr);
+// 1 runtime failure; 130/143 interrupted after writing a resumable checkpoint.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+namespace tdes {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitRuntime = 1;
+inline constexpr int kExitUsage = 2;
+
+// Parses argv with app and runs body, mapping CLI11 errors and UsageError to 2, every other
+// exception to 1, each as one "<app>: error: ..." line on stderr.
+int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+// Sets spdlog's level from a name (trace, debug, info, warn, error, off); UsageError otherwise.
+void SetLogLevel(const std::string& level);
+
+}  // namespace tdes

@@ -1,0 +1,36 @@
+// Ids and addresses of the tdes Panda (assets/franka/panda.xml), resolved once per env, plus the
+// observation terms that several tasks share.
+#pragma once
+
+#include <array>
+#include <span>
+
+#include "tdes/core/mujoco.h"
+
+namespace tdes {
+
+struct PandaIds {
+  static constexpr int kArmJoints = 7;
+  static constexpr int kJoints = 9;  // arm + two fingers, Isaac Lab's articulation order
+
+  explicit PandaIds(const mjModel* m);
+
+  std::array<int, kJoints> qpos;  // qpos address of joint1..7, finger_joint1, finger_joint2
+  std::array<int, kJoints> dof;   // dof address, same order
+  std::array<int, kArmJoints> arm_actuator;
+  int gripper_actuator;
+  int hand_body, left_finger_body, right_finger_body;
+  int tcp_site, fingertip_site, left_tip_site, right_tip_site;
+};
+
+// joint_pos_rel (9): joint positions minus the home keyframe's
+void WriteJointPosRel(const PandaIds& ids, const mjData* d, const double* home_qpos,
+                      std::span<double> out);
+// joint_vel (9)
+void WriteJointVel(const PandaIds& ids, const mjData* d, std::span<double> out);
+// sum of squared joint velocities over the 9 robot joints (Isaac Lab's joint_vel_l2)
+double JointVelL2(const PandaIds& ids, const mjData* d);
+// sum of squared differences of two action vectors (Isaac Lab's action_rate_l2)
+double ActionRateL2(std::span<const double> a, std::span<const double> b);
+
+}  // namespace tdes

@@ -1,0 +1,34 @@
+#include "tdes/env/registry.h"
+
+#include "tdes/core/error.h"
+#include "tdes/env/tasks/reach.h"
+
+namespace tdes {
+
+const std::vector<TaskEntry>& Tasks() {
+  static const std::vector<TaskEntry> tasks = {
+      {ReachSpec(), MakeReach},
+  };
+  return tasks;
+}
+
+std::vector<std::string> TaskNames() {
+  std::vector<std::string> names;
+  for (const auto& t : Tasks()) names.push_back(t.spec.name);
+  return names;
+}
+
+const TaskEntry& FindTask(std::string_view name) {
+  for (const auto& t : Tasks()) {
+    if (t.spec.name == name) return t;
+  }
+  std::string valid;
+  for (const auto& n : TaskNames()) valid += (valid.empty() ? "" : ", ") + n;
+  throw UsageError("unknown task '" + std::string(name) + "' (valid: " + valid + ")");
+}
+
+SharedModel LoadTaskModel(const TaskEntry& task) {
+  return LoadModel(AssetDir() / task.spec.scene);
+}
+
+}  // namespace tdes

@@ -1,0 +1,93 @@
+#include "tdes/eval/evaluate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "tdes/core/error.h"
+
+namespace tdes {
+
+EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const BatchPolicy& policy,
+                    const EvalOptions& options) {
+  if (options.episodes <= 0) {
+    throw UsageError("episodes must be positive, got " + std::to_string(options.episodes));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const int num_envs = std::min(options.episodes, std::max(1, options.max_envs));
+  VecEnv envs(task, model, num_envs, options.seed, Stream::kEvalEnv, options.threads);
+  envs.Reset();
+
+  // env i owes the episodes k = i, i + B, i + 2B, ... below N
+  std::vector<int> quota(num_envs, 0), collected(num_envs, 0);
+  for (int k = 0; k < options.episodes; ++k) ++quota[k % num_envs];
+
+  std::vector<double> returns;
+  returns.reserve(options.episodes);
+  int successes = 0, successes_any = 0;
+  std::int64_t steps = 0, unstable = 0;
+  RowMatrix actions(num_envs, envs.action_dim());
+  int remaining = options.episodes;
+  while (remaining > 0) {
+    policy(envs, envs.observations(), actions);
+    envs.Step(actions);
+    for (const EpisodeRecord& ep : envs.finished_episodes()) {
+      if (collected[ep.env] >= quota[ep.env]) continue;
+      ++collected[ep.env];
+      --remaining;
+      returns.push_back(ep.ret);
+      successes += ep.success;
+      successes_any += ep.success_any;
+      steps += ep.length;
+      unstable += ep.unstable;
+    }
+  }
+
+  EvalResult r;
+  r.task = task.spec.name;
+  r.episodes = options.episodes;
+  r.seed = options.seed;
+  const double n = options.episodes;
+  r.success_rate = successes / n;
+  r.success_any_rate = successes_any / n;
+  double sum = 0.0;
+  for (double x : returns) sum += x;
+  r.mean_return = sum / n;
+  double ss = 0.0;
+  for (double x : returns) ss += (x - r.mean_return) * (x - r.mean_return);
+  r.std_return = returns.size() > 1 ? std::sqrt(ss / (n - 1.0)) : 0.0;
+  r.env_steps = steps;
+  r.mean_length = steps / n;
+  r.unstable_resets = unstable;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.steps_per_second = r.wall_seconds > 0.0 ? steps / r.wall_seconds : 0.0;
+  return r;
+}
+
+BatchPolicy ScriptedPolicy() {
+  return [](VecEnv& envs, const RowMatrix&, RowMatrix& actions) { envs.ScriptedActions(actions); };
+}
+
+BatchPolicy ZeroPolicy() {
+  return [](VecEnv&, const RowMatrix&, RowMatrix& actions) { actions.setZero(); };
+}
+
+nlohmann::json ToJson(const EvalResult& r) {
+  return {{"task", r.task},
+          {"policy", r.policy},
+          {"episodes", r.episodes},
+          {"seed", r.seed},
+          {"success_rate", r.success_rate},
+          {"success_any_rate", r.success_any_rate},
+          {"mean_return", r.mean_return},
+          {"std_return", r.std_return},
+          {"mean_length", r.mean_length},
+          {"env_steps", r.env_steps},
+          {"wall_seconds", r.wall_seconds},
+          {"steps_per_second", r.steps_per_second},
+          {"unstable_resets", r.unstable_resets}};
+}
+
+}  // namespace tdes

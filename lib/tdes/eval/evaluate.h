@@ -1,0 +1,53 @@
+// Episode evaluation: run exactly N episodes of a policy and summarize them (tdes-eval policy).
+//
+// Episodes are dealt to B = min(N, max_envs) envs; env i runs the episodes k with k % B == i,
+// one after another in its own stream StreamSeed(seed, kEvalEnv, i), so the result depends only
+// on (task, policy, N, seed, max_envs), never on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "tdes/env/vec_env.h"
+
+namespace tdes {
+
+// Maps the current observations of all envs to actions (num_envs x action_dim).
+using BatchPolicy = std::function<void(VecEnv& envs, const RowMatrix& obs, RowMatrix& actions)>;
+
+struct EvalOptions {
+  int episodes = 100;
+  std::uint64_t seed = 1000000;
+  int threads = 0;
+  int max_envs = 256;
+};
+
+struct EvalResult {
+  std::string task;
+  std::string policy;
+  int episodes = 0;
+  std::uint64_t seed = 0;
+  double success_rate = 0.0;      // success at the final step
+  double success_any_rate = 0.0;  // success at any step
+  double mean_return = 0.0;
+  double std_return = 0.0;  // sample std (ddof 1; 0 for one episode)
+  double mean_length = 0.0;
+  std::int64_t env_steps = 0;  // steps of the counted episodes
+  double wall_seconds = 0.0;
+  double steps_per_second = 0.0;
+  std::int64_t unstable_resets = 0;
+};
+
+EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const BatchPolicy& policy,
+                    const EvalOptions& options);
+
+// the task's scripted expert, and the all-zero action
+BatchPolicy ScriptedPolicy();
+BatchPolicy ZeroPolicy();
+
+nlohmann::json ToJson(const EvalResult& result);
+
+}  // namespace tdes
