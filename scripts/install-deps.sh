@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package tdes needs to build, test, benchmark and plot. Idempotent; run as
+# root (or with sudo available). Usage: scripts/install-deps.sh
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake git pkg-config
+  # simulator: MuJoCo 2.2.2; its CMake target needs libqhull-dev and the OpenGL headers
+  libmujoco-dev libmujoco-samples libqhull-dev libgl-dev
+  # libraries
+  libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # distributed ES
+  libopenmpi-dev openmpi-bin
+  # python helpers (figures, references in benchmarks), for /usr/bin/python3
+  python3 python3-numpy python3-scipy python3-matplotlib python3-cbor2 python3-torch
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "install-deps: run as root (missing: ${missing[*]})" >&2; exit 1; }
+  sudo_cmd=(sudo)
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
