@@ -83,6 +83,7 @@ int RunPolicy(const PolicyArgs& a) {
 int main(int argc, char** argv) {
   CLI::App app{"tdes-eval: list tasks, evaluate policies, compute statistics", "tdes-eval"};
   app.require_subcommand(1);
+  app.fallthrough();
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
 
