@@ -10,6 +10,7 @@
 #include "tdes/core/error.h"
 #include "tdes/env/registry.h"
 #include "tdes/eval/evaluate.h"
+#include "tdes/eval/stats.h"
 
 namespace {
 
@@ -101,9 +102,22 @@ int main(int argc, char** argv) {
   policy->add_option("--threads", pa.threads, "OpenMP threads (0 = all cores)")->default_val(0);
   policy->add_option("--json", pa.json, "write the eval JSON here");
 
+  tdes::StatsCommand sc;
+  CLI::App* stats = app.add_subcommand("stats", "rliable-style statistics over a results CSV");
+  stats->add_option("--results", sc.results, "CSV with task,method,seed,success_rate")->required();
+  stats->add_option("--baseline", sc.options.baseline, "compare every method with this one");
+  stats->add_option("--reps", sc.options.reps, "bootstrap reps")->default_val(50000);
+  stats->add_option("--profile-reps", sc.options.profile_reps, "bootstrap reps of the profile")
+      ->default_val(2000);
+  stats->add_option("--seed", sc.options.seed, "bootstrap seed")->default_val(0);
+  stats->add_option("--confidence", sc.options.confidence, "CI coverage")->default_val(0.95);
+  stats->add_option("--json", sc.json, "write the stats JSON here");
+  stats->add_option("--markdown", sc.markdown, "write the Markdown tables here");
+
   return tdes::RunApp(app, argc, argv, [&] {
     tdes::SetLogLevel(log_level);
     if (*tasks) return RunTasks(tasks_json);
+    if (*stats) return tdes::RunStatsCommand(sc);
     return RunPolicy(pa);
   });
 }
