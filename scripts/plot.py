@@ -1,0 +1,472 @@
+#!/usr/bin/python3
+"""tdes figures: PNG and SVG from stats JSON, results CSV, metrics.jsonl and refiner diagnostics.
+
+Needs only Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3). Every
+subcommand writes STEM.png and STEM.svg for its --out STEM; `all` writes every figure whose inputs
+are given into --out-dir under fixed names.
+
+  profiles  --stats S.json                 performance profiles with CI bands (paper Fig. 7)
+  runs      --results R.csv                per-run success by task and method (Fig. 6)
+  curves    --ppo P.jsonl [--es E.jsonl]   learning curves: PPO then ES on one env-step axis,
+            (repeat per seed, in order)    one line per seed, the handoff marked
+  sampler   --draws LAW=FILE ... --sigma S sampler histogram over the exact density (Fig. 4)
+  variance  --diagnostic V.json            estimator variance reduction per law (Fig. 5)
+  all       --out-dir D [any inputs above]
+
+Input fields read (anything else in a line is ignored):
+  stats JSON (tdes-eval stats --json): methods, performance_profile.tau and, per method,
+    performance_profile[method].{fraction, ci_low, ci_high}.
+  results CSV: task, method, success_rate.
+  PPO metrics.jsonl lines: iteration, env_steps (cumulative env steps of the run), success_rate
+    (rolling training success; null or absent before the first finished episode: skipped),
+    mean_return (optional, lower panel).
+  ES metrics.jsonl lines: generation, env_steps (cumulative pipeline env steps: the PPO
+    checkpoint's steps plus refinement steps), sigma, center_success_rate and center_return
+    (only on generations where the center was evaluated; other lines are skipped).
+    The handoff is drawn at the last PPO line at or before the first ES line; PPO lines after it
+    (a PPO-only run continuing to the full budget) are drawn faded. An ES run whose first
+    env_steps lies before the first PPO line is rejected (stage-local step counts).
+  sampler draws: one number per line (tdes-refine --sample-noise N), sigma times a base draw u;
+    laws triangular, gaussian, gaussian_matched, uniform, truncated_gaussian (N(0, s^2)
+    truncated to [-1, 1], s = --truncated-std), beta (symmetric Beta(a, a) mapped to [-1, 1],
+    a = --beta-alpha), raised_cosine ((1 + cos(pi u)) / 2 on [-1, 1]).
+  variance diagnostic JSON: see docs/stats.md ("The variance diagnostic").
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+LAWS = ("triangular", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta",
+        "raised_cosine")
+
+
+class InputError(Exception):
+    pass
+
+
+def save(fig, stem):
+    d = os.path.dirname(stem)
+    if d:
+        os.makedirs(d, exist_ok=True)
+    fig.savefig(stem + ".png", dpi=120, bbox_inches="tight")
+    fig.savefig(stem + ".svg", bbox_inches="tight")
+    plt.close(fig)
+    print(f"wrote {stem}.png {stem}.svg")
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}")
+    except json.JSONDecodeError as e:
+        raise InputError(f"{path}:{e.lineno}: not JSON ({e.msg})")
+
+
+def read_jsonl(path):
+    lines = []
+    try:
+        with open(path) as f:
+            for n, text in enumerate(f, 1):
+                if text.strip():
+                    try:
+                        lines.append((n, json.loads(text)))
+                    except json.JSONDecodeError as e:
+                        raise InputError(f"{path}:{n}: not JSON ({e.msg})")
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}")
+    return lines
+
+
+def need(obj, key, where):
+    if key not in obj or obj[key] is None:
+        raise InputError(f"{where}: missing '{key}'")
+    return obj[key]
+
+
+# --- Fig. 7: performance profiles ----------------------------------------------------------------
+
+def plot_profiles(stats_path, stem):
+    s = read_json(stats_path)
+    prof = need(s, "performance_profile", stats_path)
+    tau = np.array(need(prof, "tau", stats_path + ": performance_profile"))
+    methods = s.get("methods") or [k for k in prof if k != "tau"]
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for m in methods:
+        p = need(prof, m, stats_path + ": performance_profile")
+        line, = ax.plot(tau, p["fraction"], label=m, lw=1.8)
+        ax.fill_between(tau, p["ci_low"], p["ci_high"], color=line.get_color(), alpha=0.2, lw=0)
+    ax.set_xlabel(r"success rate threshold $\tau$")
+    ax.set_ylabel(r"fraction of runs with success $> \tau$")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    conf = s.get("confidence", 0.95)
+    ax.set_title(f"Performance profiles ({round(100 * conf)}% bootstrap CIs)")
+    ax.legend(loc="lower left")
+    save(fig, stem)
+
+
+# --- Fig. 6: per-run success -----------------------------------------------------------------
+
+def read_results(path):
+    data = {}
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            for col in ("task", "method", "success_rate"):
+                if col not in (reader.fieldnames or []):
+                    raise InputError(f"{path}:1: missing column '{col}'")
+            for n, row in enumerate(reader, 2):
+                try:
+                    v = float(row["success_rate"])
+                except (TypeError, ValueError):
+                    raise InputError(f"{path}:{n}: success_rate '{row['success_rate']}' "
+                                     "is not a number")
+                data.setdefault(row["task"], {}).setdefault(row["method"], []).append(v)
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}")
+    if not data:
+        raise InputError(f"{path}: no result rows")
+    return data
+
+
+def plot_runs(results_path, stem):
+    data = read_results(results_path)
+    tasks = list(data)
+    methods = []
+    for t in tasks:
+        for m in data[t]:
+            if m not in methods:
+                methods.append(m)
+    rng = np.random.default_rng(0)  # fixed jitter: the same figure every time
+    fig, axes = plt.subplots(1, len(tasks), figsize=(3.2 * len(tasks), 3.6), sharey=True,
+                             squeeze=False)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, t in zip(axes[0], tasks):
+        for i, m in enumerate(methods):
+            v = np.array(data[t].get(m, []))
+            if v.size == 0:
+                continue
+            c = colors[i % len(colors)]
+            ax.scatter(i + rng.uniform(-0.15, 0.15, v.size), v, s=18, color=c, alpha=0.8)
+            sd = v.std(ddof=1) if v.size > 1 else 0.0
+            ax.errorbar(i + 0.3, v.mean(), yerr=sd, fmt="_", color="k", capsize=3, ms=12)
+        ax.set_xticks(range(len(methods)))
+        ax.set_xticklabels(methods, rotation=30, ha="right")
+        ax.set_title(t)
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0][0].set_ylabel("success rate per run")
+    fig.suptitle("Per-run success (dots: runs; bar: mean ± std)")
+    save(fig, stem)
+
+
+# --- learning curves -----------------------------------------------------------------------------
+
+def ppo_points(path):
+    pts = []
+    for n, line in read_jsonl(path):
+        where = f"{path}:{n}"
+        need(line, "iteration", where)
+        steps = need(line, "env_steps", where)
+        pts.append((steps, line.get("success_rate"), line.get("mean_return")))
+    if not pts:
+        raise InputError(f"{path}: no PPO lines")
+    return pts
+
+
+def es_points(path):
+    pts = []
+    for n, line in read_jsonl(path):
+        where = f"{path}:{n}"
+        need(line, "generation", where)
+        steps = need(line, "env_steps", where)
+        need(line, "sigma", where)
+        pts.append((steps, line.get("center_success_rate"), line.get("center_return")))
+    if not pts:
+        raise InputError(f"{path}: no ES lines")
+    return pts
+
+
+def plot_curves(ppo_paths, es_paths, labels, stem):
+    if not ppo_paths:
+        raise InputError("curves needs at least one --ppo metrics.jsonl")
+    if es_paths and len(es_paths) != len(ppo_paths):
+        raise InputError(f"{len(ppo_paths)} --ppo files but {len(es_paths)} --es files "
+                         "(give one ES run per PPO run, in the same order, or none)")
+    if labels and len(labels) != len(ppo_paths):
+        raise InputError(f"{len(labels)} --label values for {len(ppo_paths)} runs")
+    fig, (ax_s, ax_r) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, ppo_path in enumerate(ppo_paths):
+        c = colors[k % len(colors)]
+        label = labels[k] if labels else f"seed {k}"
+        ppo = ppo_points(ppo_path)
+        es = es_points(es_paths[k]) if es_paths else []
+        handoff = None
+        if es:
+            if es[0][0] < ppo[0][0]:
+                raise InputError(f"{es_paths[k]}: first env_steps {es[0][0]} lies before the PPO "
+                                 f"run's first ({ppo[0][0]}); ES env_steps must count the whole "
+                                 "pipeline (checkpoint steps plus refinement steps)")
+            handoff = max(p[0] for p in ppo if p[0] <= es[0][0])
+        before = [p for p in ppo if handoff is None or p[0] <= handoff]
+        after = [p for p in ppo if handoff is not None and p[0] >= handoff]
+        for ax, i in ((ax_s, 1), (ax_r, 2)):
+            xs = [p[0] for p in before if p[i] is not None]
+            ys = [p[i] for p in before if p[i] is not None]
+            ax.plot(xs, ys, color=c, lw=1.2, label=f"{label} PPO" if i == 1 else None)
+            if after:
+                xs = [p[0] for p in after if p[i] is not None]
+                ys = [p[i] for p in after if p[i] is not None]
+                ax.plot(xs, ys, color=c, lw=0.8, alpha=0.3)
+            if es:
+                xs = [p[0] for p in es if p[i] is not None]
+                ys = [p[i] for p in es if p[i] is not None]
+                ax.plot(xs, ys, color=c, lw=1.6, ls="--", marker="o", ms=3,
+                        label=f"{label} ES (center)" if i == 1 else None)
+            if handoff is not None:
+                ax.axvline(handoff, color=c, ls=":", lw=1)
+    ax_s.set_ylabel("success rate")
+    ax_s.set_ylim(-0.02, 1.02)
+    ax_r.set_ylabel("return")
+    ax_r.set_xlabel("env steps (PPO, then ES refinement)")
+    for ax in (ax_s, ax_r):
+        ax.grid(alpha=0.3)
+    ax_s.legend(fontsize=7, ncol=2)
+    ax_s.set_title("Learning curves (dotted: handoff; faded: PPO beyond the handoff)")
+    save(fig, stem)
+
+
+# --- Fig. 4: sampler histograms --------------------------------------------------------------
+
+def law_density(law, u, truncated_std, beta_alpha):
+    """Density of the base draw u (bounded laws live on [-1, 1])."""
+    inside = (np.abs(u) <= 1.0).astype(float)
+    if law == "triangular":
+        return np.clip(1.0 - np.abs(u), 0.0, None)
+    if law == "uniform":
+        return 0.5 * inside
+    if law == "gaussian":
+        return np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
+    if law == "gaussian_matched":
+        var = 1.0 / 6.0
+        return np.exp(-0.5 * u * u / var) / math.sqrt(2 * math.pi * var)
+    if law == "truncated_gaussian":
+        s = truncated_std
+        z = math.erf(1.0 / (s * math.sqrt(2.0)))  # mass of N(0, s^2) inside [-1, 1]
+        return inside * np.exp(-0.5 * (u / s) ** 2) / (s * math.sqrt(2 * math.pi) * z)
+    if law == "beta":
+        a = beta_alpha
+        log_b = 2 * math.lgamma(a) - math.lgamma(2 * a)
+        w = np.clip((1.0 + u) / 2.0, 1e-300, 1.0) * np.clip((1.0 - u) / 2.0, 1e-300, 1.0)
+        return inside * np.exp((a - 1.0) * np.log(w) - log_b) / 2.0
+    if law == "raised_cosine":
+        return inside * 0.5 * (1.0 + np.cos(np.pi * u))
+    raise InputError(f"unknown law '{law}' (valid: {', '.join(LAWS)})")
+
+
+def read_draws(path):
+    values = []
+    try:
+        with open(path) as f:
+            for n, text in enumerate(f, 1):
+                text = text.strip()
+                if not text:
+                    continue
+                try:
+                    values.append(float(text))
+                except ValueError:
+                    raise InputError(f"{path}:{n}: '{text}' is not a number")
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}")
+    if not values:
+        raise InputError(f"{path}: no draws")
+    return np.array(values)
+
+
+def plot_sampler(draw_specs, sigma, truncated_std, beta_alpha, stem):
+    if not draw_specs:
+        raise InputError("sampler needs at least one --draws LAW=FILE")
+    if not sigma > 0:
+        raise InputError(f"--sigma must be positive, got {sigma}")
+    specs = []
+    for spec in draw_specs:
+        law, sep, path = spec.partition("=")
+        if not sep or law not in LAWS:
+            raise InputError(f"--draws '{spec}': expected LAW=FILE with LAW one of "
+                             f"{', '.join(LAWS)}")
+        specs.append((law, read_draws(path), path))
+    cols = min(4, len(specs))
+    rows = (len(specs) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
+    for ax in axes.flat[len(specs):]:
+        ax.axis("off")
+    for ax, (law, x, path) in zip(axes.flat, specs):
+        bounded = law not in ("gaussian", "gaussian_matched")
+        if bounded and np.max(np.abs(x)) > sigma * (1 + 1e-9):
+            raise InputError(f"{path}: a {law} draw {np.max(np.abs(x)):.6g} exceeds sigma "
+                             f"{sigma:g} (wrong --sigma or law?)")
+        half = sigma if bounded else 4.0 * sigma
+        ax.hist(x, bins=60, range=(-half, half), density=True, color="0.75", edgecolor="0.5",
+                lw=0.3, label=f"{x.size} draws")
+        grid = np.linspace(-half, half, 801)
+        ax.plot(grid, law_density(law, grid / sigma, truncated_std, beta_alpha) / sigma,
+                color="C3", lw=1.5, label="exact density")
+        ax.set_title(law, fontsize=10)
+        ax.set_xlabel(r"$\sigma u$")
+        ax.tick_params(labelsize=7)
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(f"Perturbation samplers at sigma = {sigma:g}")
+    fig.tight_layout()
+    save(fig, stem)
+
+
+# --- Fig. 5: variance reduction ----------------------------------------------------------------
+
+def plot_variance(diag_path, stem):
+    d = read_json(diag_path)
+    fmt = d.get("format")
+    if fmt is not None and fmt != "tdes-variance-diagnostic":
+        raise InputError(f"{diag_path}: format '{fmt}', expected 'tdes-variance-diagnostic'")
+    laws = need(d, "laws", diag_path)
+    names = list(laws)
+    vs_g = [100 * need(laws[n], "reduction_vs_gaussian", f"{diag_path}: laws.{n}") for n in names]
+    vs_m = [100 * need(laws[n], "reduction_vs_gaussian_matched", f"{diag_path}: laws.{n}")
+            for n in names]
+    gens = d.get("generations") or []
+    fig, axes = plt.subplots(1, 2 if gens else 1, figsize=(11 if gens else 6, 4), squeeze=False)
+    ax = axes[0][0]
+    x = np.arange(len(names))
+    ax.bar(x - 0.2, vs_g, 0.4, label="vs gaussian")
+    ax.bar(x + 0.2, vs_m, 0.4, label="vs gaussian_matched")
+    for xi, v in zip(x, vs_g):
+        ax.annotate(f"{v:.1f}", (xi - 0.2, v), ha="center", va="bottom", fontsize=7)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.axhline(100 * (1 - 1 / 6), color="0.4", ls=":", lw=1,
+               label="1 - 1/6 (scale alone, triangular vs gaussian)")
+    ax.set_xticks(x)
+    ax.set_xticklabels(names, rotation=30, ha="right")
+    ax.set_ylabel("variance reduction (%)")
+    ax.set_title("Gradient-estimator variance reduction per law")
+    ax.legend(fontsize=7)
+    ax.grid(axis="y", alpha=0.3)
+    if gens:
+        ax = axes[0][1]
+        series = {}
+        for k, g in enumerate(gens):
+            where = f"{diag_path}: generations[{k}]"
+            gen = need(g, "generation", where)
+            for n, v in need(g, "laws", where).items():
+                series.setdefault(n, []).append(
+                    (gen, 100 * need(v, "reduction_vs_gaussian", f"{where}.laws.{n}")))
+        for n, pts in series.items():
+            pts.sort()
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=3, label=n)
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_xlabel("ES generation")
+        ax.set_ylabel("variance reduction vs gaussian (%)")
+        ax.set_title("Per generation")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save(fig, stem)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="plot.py", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+
+    def add_inputs(p, required):
+        if "profiles" in required or not required:
+            p.add_argument("--stats", required="profiles" in required, help="tdes stats JSON")
+        if "runs" in required or not required:
+            p.add_argument("--results", required="runs" in required, help="results CSV")
+        if "curves" in required or not required:
+            p.add_argument("--ppo", action="append", default=[], required="curves" in required,
+                           help="PPO metrics.jsonl (repeat per seed)")
+            p.add_argument("--es", action="append", default=[],
+                           help="ES metrics.jsonl, one per --ppo, same order")
+            p.add_argument("--label", action="append", default=[], help="name per run")
+        if "sampler" in required or not required:
+            p.add_argument("--draws", action="append", default=[],
+                           required="sampler" in required, metavar="LAW=FILE",
+                           help="sampler draws of one law (repeat per law)")
+            p.add_argument("--sigma", type=float, default=0.0125,
+                           help="sigma the draws were made with (default 0.0125)")
+            p.add_argument("--truncated-std", type=float, default=0.5,
+                           help="truncated_gaussian: std of the normal before truncation to "
+                                "[-1, 1] (default 0.5)")
+            p.add_argument("--beta-alpha", type=float, default=2.0,
+                           help="beta: shape a of the symmetric Beta(a, a) (default 2)")
+        if "variance" in required or not required:
+            p.add_argument("--diagnostic", required="variance" in required,
+                           help="variance diagnostic JSON")
+
+    for name, help_text in (("profiles", "performance profiles (Fig. 7)"),
+                            ("runs", "per-run success by task and method (Fig. 6)"),
+                            ("curves", "learning curves, PPO then ES"),
+                            ("sampler", "sampler histograms over exact densities (Fig. 4)"),
+                            ("variance", "variance reduction per law (Fig. 5)")):
+        p = sub.add_parser(name, help=help_text)
+        add_inputs(p, (name,))
+        p.add_argument("--out", required=True, help="output stem: writes STEM.png and STEM.svg")
+    p = sub.add_parser("all", help="every figure whose inputs are given")
+    add_inputs(p, ())
+    p.add_argument("--out-dir", required=True, help="folder for the figures")
+    args = ap.parse_args(argv)
+
+    try:
+        if args.cmd == "profiles":
+            plot_profiles(args.stats, args.out)
+        elif args.cmd == "runs":
+            plot_runs(args.results, args.out)
+        elif args.cmd == "curves":
+            plot_curves(args.ppo, args.es, args.label, args.out)
+        elif args.cmd == "sampler":
+            plot_sampler(args.draws, args.sigma, args.truncated_std, args.beta_alpha, args.out)
+        elif args.cmd == "variance":
+            plot_variance(args.diagnostic, args.out)
+        else:
+            d = args.out_dir
+            done = 0
+            if args.stats:
+                plot_profiles(args.stats, os.path.join(d, "performance_profiles"))
+                done += 1
+            if args.results:
+                plot_runs(args.results, os.path.join(d, "per_run_success"))
+                done += 1
+            if args.ppo:
+                plot_curves(args.ppo, args.es, args.label, os.path.join(d, "learning_curves"))
+                done += 1
+            if args.draws:
+                plot_sampler(args.draws, args.sigma, args.truncated_std, args.beta_alpha,
+                             os.path.join(d, "sampler_histograms"))
+                done += 1
+            if args.diagnostic:
+                plot_variance(args.diagnostic, os.path.join(d, "variance_reduction"))
+                done += 1
+            if done == 0:
+                raise InputError("all: give at least one of --stats, --results, --ppo, --draws, "
+                                 "--diagnostic")
+    except InputError as e:
+        print(f"plot.py: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,90 @@
+#!/bin/bash
+# scripts/plot.py on small fixtures: every figure is written as a non-empty PNG and SVG, and a
+# bad input exits 2 with one line.
+# usage: plot_test.sh <build_dir> <source_dir>
+set -u
+build=$1
+src=$2
+py=/usr/bin/python3
+plot=$src/scripts/plot.py
+data=$src/tests/data/stats
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+export MPLCONFIGDIR=$tmp/mpl
+
+# stats JSON from the real tool, small reps
+"$build/tdes-eval" --log-level warn stats --results "$data/fixture.csv" --baseline ppo \
+  --reps 500 --profile-reps 200 --json "$tmp/stats.json" >/dev/null || { echo "FAIL stats"; exit 1; }
+
+# sampler draws: sigma times a base draw of each law (NumPy, fixed seed), one number per line
+"$py" - "$tmp" <<'EOF' || { echo "FAIL draws"; exit 1; }
+import sys, numpy as np
+rng, sigma, n = np.random.default_rng(0), 0.0125, 3000
+def raised_cosine(k):
+    # rejection sampling from the uniform envelope
+    out = []
+    while len(out) < k:
+        u = rng.uniform(-1, 1, k)
+        out.extend(u[rng.uniform(0, 1, k) < 0.5 * (1 + np.cos(np.pi * u))])
+    return np.array(out[:k])
+def truncated(k, s=0.5):
+    u = rng.normal(0, s, 4 * k)
+    return u[np.abs(u) <= 1][:k]
+draws = {"triangular": rng.uniform(size=n) - rng.uniform(size=n),
+         "gaussian": rng.normal(size=n), "gaussian_matched": rng.normal(0, 6 ** -0.5, n),
+         "uniform": rng.uniform(-1, 1, n), "truncated_gaussian": truncated(n),
+         "beta": 2 * rng.beta(2, 2, n) - 1, "raised_cosine": raised_cosine(n)}
+for law, u in draws.items():
+    np.savetxt(f"{sys.argv[1]}/{law}.txt", sigma * u, fmt="%.9g")
+EOF
+draws=()
+for law in triangular gaussian gaussian_matched uniform truncated_gaussian beta raised_cosine; do
+  draws+=(--draws "$law=$tmp/$law.txt")
+done
+
+"$py" "$plot" all --out-dir "$tmp/figs" --stats "$tmp/stats.json" --results "$data/fixture.csv" \
+  --ppo "$data/ppo_metrics_seed0.jsonl" --es "$data/es_metrics_seed0.jsonl" \
+  --ppo "$data/ppo_metrics_seed1.jsonl" --es "$data/es_metrics_seed1.jsonl" \
+  "${draws[@]}" --sigma 0.0125 --diagnostic "$data/variance_diagnostic.json" \
+  >"$tmp/out" 2>"$tmp/err" || { echo "FAIL plot.py all:"; cat "$tmp/err"; fail=1; }
+for fig in performance_profiles per_run_success learning_curves sampler_histograms \
+    variance_reduction; do
+  for ext in png svg; do
+    f=$tmp/figs/$fig.$ext
+    if [[ ! -s $f ]]; then
+      echo "FAIL missing or empty $fig.$ext"; fail=1
+    fi
+  done
+  # a real PNG, not just bytes
+  head -c 8 "$tmp/figs/$fig.png" 2>/dev/null | od -An -tx1 | grep -q "89 50 4e 47" ||
+    { echo "FAIL $fig.png is not a PNG"; fail=1; }
+done
+
+# a single subcommand with its own stem, and PPO-only curves
+"$py" "$plot" curves --ppo "$data/ppo_metrics_seed0.jsonl" --out "$tmp/one/curves" >/dev/null ||
+  { echo "FAIL curves PPO only"; fail=1; }
+[[ -s $tmp/one/curves.png && -s $tmp/one/curves.svg ]] || { echo "FAIL curves files"; fail=1; }
+
+# bad inputs: exit 2, one line
+expect_bad() {
+  local name=$1 want=$2
+  shift 2
+  "$py" "$plot" "$@" >/dev/null 2>"$tmp/err"
+  local rc=$?
+  if [[ $rc -ne 2 || $(wc -l <"$tmp/err") -ne 1 ]] || ! grep -qF -- "$want" "$tmp/err"; then
+    echo "FAIL $name: rc $rc, wanted '$want':"; cat "$tmp/err"; fail=1
+  fi
+}
+printf '0.001\n0.5\n' >"$tmp/wide.txt"
+expect_bad too_wide "exceeds sigma" sampler --draws "triangular=$tmp/wide.txt" --out "$tmp/x"
+expect_bad bad_law "expected LAW=FILE" sampler --draws "cauchy=$tmp/wide.txt" --out "$tmp/x"
+expect_bad missing "cannot read $tmp/none.json" variance --diagnostic "$tmp/none.json" --out "$tmp/x"
+expect_bad mismatch "2 --ppo files but 1 --es files" curves --ppo "$data/ppo_metrics_seed0.jsonl" \
+  --ppo "$data/ppo_metrics_seed1.jsonl" --es "$data/es_metrics_seed0.jsonl" --out "$tmp/x"
+printf '{"generation": 0, "env_steps": 10, "sigma": 0.01}\n' >"$tmp/local_es.jsonl"
+expect_bad stage_local "ES env_steps must count the whole pipeline" curves \
+  --ppo "$data/ppo_metrics_seed0.jsonl" --es "$tmp/local_es.jsonl" --out "$tmp/x"
+
+[[ $fail -eq 0 ]] && echo "plot.py: all checks passed"
+exit $fail
