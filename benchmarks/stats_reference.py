@@ -23,6 +23,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -170,7 +171,7 @@ def rliable_style_seconds(data, baseline, reps, seed):
     tasks = list(data)
     methods = list(data[tasks[0]])
     pairs = pairs_for(methods, baseline)
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(reps):
         for m in methods:
             s = [resample(rng, data[t][m], 1)[0] for t in tasks]
@@ -183,7 +184,7 @@ def rliable_style_seconds(data, baseline, reps, seed):
         for x, y in pairs:
             np.mean([poi_point(resample(rng, data[t][x], 1)[0], resample(rng, data[t][y], 1)[0])
                      for t in tasks])
-    return time.perf_counter() - start
+    return time.process_time() - start
 
 
 def compare(ref_points, ref_cis, tdes, ci_tol):
@@ -247,15 +248,16 @@ def main():
     taus = np.linspace(0.0, 1.0, 101)
 
     points = point_estimates(data, args.baseline, taus)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     cis = bootstrap(data, args.baseline, args.reps, args.profile_reps, args.seed,
                     args.confidence, taus)
     numpy_seconds = time.perf_counter() - start
+    numpy_cpu = time.process_time() - cpu_start
     print(f"numpy reference: {shape}, {args.reps} reps + {args.profile_reps} profile reps: "
-          f"{numpy_seconds:.3f} s")
+          f"{numpy_seconds:.3f} s wall, {numpy_cpu:.3f} s CPU")
     if args.rliable_reps > 0:
         sec = rliable_style_seconds(data, args.baseline, args.rliable_reps, args.seed)
-        print(f"rliable-style loop: {args.rliable_reps} reps in {sec:.3f} s, "
+        print(f"rliable-style loop: {args.rliable_reps} reps in {sec:.3f} s CPU, "
               f"{sec / args.rliable_reps * args.reps:.1f} s extrapolated to {args.reps} reps")
     if args.json:
         with open(args.json, "w") as f:
@@ -275,10 +277,14 @@ def main():
             if args.baseline:
                 cmd += ["--baseline", args.baseline]
             start = time.perf_counter()
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             sec = time.perf_counter() - start
-            print(f"tdes-eval stats (whole process): {sec:.3f} s, "
-                  f"{numpy_seconds / sec:.1f}x faster than the numpy reference")
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+            print(f"tdes-eval stats (whole process): {sec:.3f} s wall, {cpu:.3f} s CPU; "
+                  f"{numpy_seconds / sec:.1f}x (wall), {numpy_cpu / cpu:.1f}x (CPU) faster than "
+                  "the numpy reference")
             with open(out) as f:
                 tdes = json.load(f)
     elif args.compare:
