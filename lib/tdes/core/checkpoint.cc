@@ -1,0 +1,396 @@
+#include "tdes/core/checkpoint.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "tdes/core/error.h"
+
+namespace tdes {
+namespace {
+
+using json = nlohmann::json;
+
+std::uint64_t Fnv1a(const std::uint8_t* data, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= data[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string Hex(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// reads a required key, naming the file and key path when it is missing or mistyped
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& what) const {
+    throw UsageError(source_ + ": checkpoint field '" + path + "' " + what);
+  }
+  const json& At(const json& j, const std::string& key, const std::string& path) const {
+    if (!j.is_object()) Fail(path, "is not a map");
+    auto it = j.find(key);
+    if (it == j.end()) Fail(path.empty() ? key : path + "." + key, "is missing");
+    return *it;
+  }
+  std::string Str(const json& j, const std::string& key, const std::string& path) const {
+    const json& v = At(j, key, path);
+    if (!v.is_string()) Fail(Join(path, key), "is not a string");
+    return v.get<std::string>();
+  }
+  double Num(const json& j, const std::string& key, const std::string& path) const {
+    const json& v = At(j, key, path);
+    if (!v.is_number()) Fail(Join(path, key), "is not a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) Fail(Join(path, key), "is not finite");
+    return x;
+  }
+  std::int64_t Int(const json& j, const std::string& key, const std::string& path) const {
+    const json& v = At(j, key, path);
+    if (!v.is_number_integer()) Fail(Join(path, key), "is not an integer");
+    return v.get<std::int64_t>();
+  }
+  bool Bool(const json& j, const std::string& key, const std::string& path) const {
+    const json& v = At(j, key, path);
+    if (!v.is_boolean()) Fail(Join(path, key), "is not a boolean");
+    return v.get<bool>();
+  }
+  std::vector<double> Array(const json& j, const std::string& key, const std::string& path,
+                            long expected) const {
+    const std::string p = Join(path, key);
+    try {
+      std::vector<double> x = FromBinary(At(j, key, path), p, expected);
+      for (double v : x) {
+        if (!std::isfinite(v)) Fail(p, "holds a non-finite value");
+      }
+      return x;
+    } catch (const UsageError& e) {
+      if (std::string(e.what()).rfind(source_, 0) == 0) throw;
+      throw UsageError(source_ + ": checkpoint field " + e.what());
+    }
+  }
+  static std::string Join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+ private:
+  std::string source_;
+};
+
+json NetToJson(const CheckpointNet& n) {
+  return {{"sizes", n.sizes}, {"activation", n.activation}, {"params", ToBinary(n.params)}};
+}
+
+long NetParamCount(const std::vector<int>& sizes) {
+  long count = 0;
+  for (std::size_t l = 1; l < sizes.size(); ++l) count += static_cast<long>(sizes[l]) * (sizes[l - 1] + 1);
+  return count;
+}
+
+CheckpointNet NetFromJson(const Reader& r, const json& j, const std::string& path) {
+  CheckpointNet n;
+  const json& sizes = r.At(j, "sizes", path);
+  if (!sizes.is_array()) r.Fail(path + ".sizes", "is not a list");
+  for (const json& s : sizes) {
+    if (!s.is_number_integer() || s.get<long>() <= 0) {
+      r.Fail(path + ".sizes", "must hold positive integers");
+    }
+    n.sizes.push_back(s.get<int>());
+  }
+  if (n.sizes.size() == 1) r.Fail(path + ".sizes", "needs at least an input and an output size");
+  n.activation = r.Str(j, "activation", path);
+  n.params = r.Array(j, "params", path, NetParamCount(n.sizes));
+  return n;
+}
+
+json TermsToJson(const std::vector<std::pair<std::string, int>>& terms) {
+  json list = json::array();
+  for (const auto& [name, dim] : terms) list.push_back({{"name", name}, {"dim", dim}});
+  return list;
+}
+
+std::vector<std::pair<std::string, int>> TermsFromJson(const Reader& r, const json& j,
+                                                       const std::string& key,
+                                                       const std::string& path) {
+  const json& list = r.At(j, key, path);
+  if (!list.is_array()) r.Fail(path + "." + key, "is not a list");
+  std::vector<std::pair<std::string, int>> terms;
+  for (const json& t : list) {
+    terms.emplace_back(r.Str(t, "name", path + "." + key), static_cast<int>(r.Int(t, "dim", path + "." + key)));
+  }
+  return terms;
+}
+
+std::uint64_t DocumentChecksum(json j) {
+  j["checksum"] = 0;
+  const std::vector<std::uint8_t> bytes = json::to_cbor(j);
+  return Fnv1a(bytes.data(), bytes.size());
+}
+
+}  // namespace
+
+json ToBinary(const double* x, std::size_t n) {
+  std::vector<std::uint8_t> bytes(8 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto bits = std::bit_cast<std::uint64_t>(x[i]);
+    for (int b = 0; b < 8; ++b) bytes[8 * i + b] = static_cast<std::uint8_t>(bits >> (8 * b));
+  }
+  return json::binary(std::move(bytes));
+}
+
+std::vector<double> FromBinary(const json& j, const std::string& what, long expected) {
+  if (!j.is_binary()) throw UsageError("'" + what + "' is not a float64 byte string");
+  const auto& bytes = j.get_binary();
+  if (bytes.size() % 8 != 0) throw UsageError("'" + what + "' has a length that is not a multiple of 8");
+  const std::size_t n = bytes.size() / 8;
+  if (expected >= 0 && n != static_cast<std::size_t>(expected)) {
+    throw UsageError("'" + what + "' holds " + std::to_string(n) + " values, expected " +
+                     std::to_string(expected));
+  }
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t bits = 0;
+    for (int b = 0; b < 8; ++b) bits |= static_cast<std::uint64_t>(bytes[8 * i + b]) << (8 * b);
+    x[i] = std::bit_cast<double>(bits);
+  }
+  return x;
+}
+
+json ToJson(const Rng::Snapshot& s) {
+  return {{"s", {s.s[0], s.s[1], s.s[2], s.s[3]}}, {"has_spare", s.has_spare}, {"spare", s.spare}};
+}
+
+Rng::Snapshot RngSnapshotFromJson(const json& j, const std::string& what) {
+  Rng::Snapshot snap{};
+  if (!j.is_object() || !j.contains("s") || !j["s"].is_array() || j["s"].size() != 4 ||
+      !j.contains("has_spare") || !j["has_spare"].is_boolean() || !j.contains("spare") ||
+      !j["spare"].is_number()) {
+    throw UsageError("'" + what + "' is not a random-stream state");
+  }
+  for (int k = 0; k < 4; ++k) {
+    if (!j["s"][k].is_number_unsigned()) throw UsageError("'" + what + "' is not a random-stream state");
+    snap.s[k] = j["s"][k].get<std::uint64_t>();
+  }
+  snap.has_spare = j["has_spare"].get<bool>();
+  snap.spare = j["spare"].get<double>();
+  return snap;
+}
+
+json CheckpointToJson(const Checkpoint& c) {
+  json rngs = json::object();
+  for (const auto& [name, snap] : c.rngs) rngs[name] = ToJson(snap);
+  json j = {
+      {"format", kCheckpointFormat},
+      {"version", kCheckpointVersion},
+      {"checksum", 0},
+      {"task",
+       {{"name", c.task},
+        {"obs_dim", c.obs_dim},
+        {"action_dim", c.action_dim},
+        {"observation_terms", TermsToJson(c.observation_terms)},
+        {"action_terms", TermsToJson(c.action_terms)}}},
+      {"actor", NetToJson(c.actor)},
+      {"critic", NetToJson(c.critic)},
+      {"log_std", ToBinary(c.log_std)},
+      {"normalizer",
+       {{"enabled", c.normalizer.enabled},
+        {"frozen", c.normalizer.frozen},
+        {"clip", c.normalizer.clip},
+        {"count", c.normalizer.count},
+        {"mean", ToBinary(c.normalizer.mean)},
+        {"var", ToBinary(c.normalizer.var)}}},
+      {"optimizer",
+       {{"kind", c.optimizer.kind},
+        {"steps", c.optimizer.steps},
+        {"beta1", c.optimizer.beta1},
+        {"beta2", c.optimizer.beta2},
+        {"eps", c.optimizer.eps},
+        {"m", ToBinary(c.optimizer.m)},
+        {"v", ToBinary(c.optimizer.v)}}},
+      {"schedule",
+       {{"learning_rate", c.schedule.learning_rate},
+        {"sigma", c.schedule.sigma},
+        {"iteration", c.schedule.iteration},
+        {"generation", c.schedule.generation}}},
+      {"env_steps", {{"ppo", c.env_steps.ppo}, {"es", c.env_steps.es}}},
+      {"rngs", rngs},
+      {"config", c.config},
+      {"source_revision", c.source_revision},
+      {"lineage",
+       {{"parent_hash", c.lineage.parent_hash},
+        {"method", c.lineage.method},
+        {"stage", c.lineage.stage}}},
+      {"state", c.state},
+  };
+  j["checksum"] = DocumentChecksum(j);
+  return j;
+}
+
+Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
+  const Reader r(source);
+  if (!j.is_object()) throw UsageError(source + ": not a tdes checkpoint (the document is not a map)");
+  if (!j.contains("format") || j["format"] != kCheckpointFormat) {
+    throw UsageError(source + ": not a tdes checkpoint (format is not \"" +
+                     std::string(kCheckpointFormat) + "\")");
+  }
+  const std::int64_t version = r.Int(j, "version", "");
+  if (version != kCheckpointVersion) {
+    throw UsageError(source + ": checkpoint version " + std::to_string(version) +
+                     " is not supported (this build reads version " +
+                     std::to_string(kCheckpointVersion) + ")");
+  }
+  const json& sum = r.At(j, "checksum", "");
+  if (!sum.is_number_unsigned() || sum.get<std::uint64_t>() != DocumentChecksum(j)) {
+    throw UsageError(source + ": checkpoint checksum mismatch (the file is corrupted)");
+  }
+
+  Checkpoint c;
+  const json& task = r.At(j, "task", "");
+  c.task = r.Str(task, "name", "task");
+  c.obs_dim = static_cast<int>(r.Int(task, "obs_dim", "task"));
+  c.action_dim = static_cast<int>(r.Int(task, "action_dim", "task"));
+  if (c.obs_dim <= 0 || c.action_dim <= 0) r.Fail("task", "has non-positive dimensions");
+  c.observation_terms = TermsFromJson(r, task, "observation_terms", "task");
+  c.action_terms = TermsFromJson(r, task, "action_terms", "task");
+
+  c.actor = NetFromJson(r, r.At(j, "actor", ""), "actor");
+  if (c.actor.sizes.empty()) r.Fail("actor.sizes", "is empty");
+  if (c.actor.sizes.front() != c.obs_dim || c.actor.sizes.back() != c.action_dim) {
+    r.Fail("actor.sizes", "does not map obs_dim " + std::to_string(c.obs_dim) + " to action_dim " +
+                              std::to_string(c.action_dim));
+  }
+  c.critic = NetFromJson(r, r.At(j, "critic", ""), "critic");
+  if (!c.critic.sizes.empty() && (c.critic.sizes.front() != c.obs_dim || c.critic.sizes.back() != 1)) {
+    r.Fail("critic.sizes", "does not map obs_dim " + std::to_string(c.obs_dim) + " to 1");
+  }
+  c.log_std = r.Array(j, "log_std", "", c.action_dim);
+
+  const json& norm = r.At(j, "normalizer", "");
+  c.normalizer.enabled = r.Bool(norm, "enabled", "normalizer");
+  c.normalizer.frozen = r.Bool(norm, "frozen", "normalizer");
+  c.normalizer.clip = r.Num(norm, "clip", "normalizer");
+  c.normalizer.count = r.Num(norm, "count", "normalizer");
+  c.normalizer.mean = r.Array(norm, "mean", "normalizer", c.obs_dim);
+  c.normalizer.var = r.Array(norm, "var", "normalizer", c.obs_dim);
+  for (double v : c.normalizer.var) {
+    if (v < 0.0) r.Fail("normalizer.var", "holds a negative variance");
+  }
+
+  const json& opt = r.At(j, "optimizer", "");
+  c.optimizer.kind = r.Str(opt, "kind", "optimizer");
+  c.optimizer.steps = r.Int(opt, "steps", "optimizer");
+  c.optimizer.beta1 = r.Num(opt, "beta1", "optimizer");
+  c.optimizer.beta2 = r.Num(opt, "beta2", "optimizer");
+  c.optimizer.eps = r.Num(opt, "eps", "optimizer");
+  c.optimizer.m = r.Array(opt, "m", "optimizer", -1);
+  c.optimizer.v = r.Array(opt, "v", "optimizer", static_cast<long>(c.optimizer.m.size()));
+
+  const json& sched = r.At(j, "schedule", "");
+  c.schedule.learning_rate = r.Num(sched, "learning_rate", "schedule");
+  c.schedule.sigma = r.Num(sched, "sigma", "schedule");
+  c.schedule.iteration = r.Int(sched, "iteration", "schedule");
+  c.schedule.generation = r.Int(sched, "generation", "schedule");
+  const json& steps = r.At(j, "env_steps", "");
+  c.env_steps.ppo = r.Int(steps, "ppo", "env_steps");
+  c.env_steps.es = r.Int(steps, "es", "env_steps");
+
+  const json& rngs = r.At(j, "rngs", "");
+  if (!rngs.is_object()) r.Fail("rngs", "is not a map");
+  for (auto it = rngs.begin(); it != rngs.end(); ++it) {
+    try {
+      c.rngs[it.key()] = RngSnapshotFromJson(it.value(), "rngs." + it.key());
+    } catch (const UsageError& e) {
+      throw UsageError(source + ": checkpoint field " + e.what());
+    }
+  }
+  c.config = r.At(j, "config", "");
+  if (!c.config.is_object()) r.Fail("config", "is not a map");
+  c.source_revision = r.Str(j, "source_revision", "");
+  const json& lin = r.At(j, "lineage", "");
+  c.lineage.parent_hash = r.Str(lin, "parent_hash", "lineage");
+  c.lineage.method = r.Str(lin, "method", "lineage");
+  c.lineage.stage = r.Str(lin, "stage", "lineage");
+  c.state = r.At(j, "state", "");
+  if (!c.state.is_object()) r.Fail("state", "is not a map");
+  return c;
+}
+
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& bytes) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw RuntimeError("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      throw RuntimeError("cannot write " + tmp.string() + ": " + err);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    throw RuntimeError("cannot flush " + tmp.string() + ": " + std::strerror(errno));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw RuntimeError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  // make the rename itself durable
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+void SaveCheckpoint(const Checkpoint& c, const std::filesystem::path& path) {
+  const std::vector<std::uint8_t> bytes = json::to_cbor(CheckpointToJson(c));
+  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+}
+
+Checkpoint LoadCheckpoint(const std::filesystem::path& path, const std::string& expected_task) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError(path.string() + ": cannot open checkpoint");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  json j;
+  try {
+    j = json::from_cbor(bytes);
+  } catch (const json::exception& e) {
+    throw UsageError(path.string() + ": not a readable tdes checkpoint (truncated or corrupt CBOR: " +
+                     e.what() + ")");
+  }
+  Checkpoint c = CheckpointFromJson(j, path.string());
+  if (!expected_task.empty() && c.task != expected_task) {
+    throw UsageError(path.string() + ": checkpoint is for task '" + c.task + "', expected '" +
+                     expected_task + "'");
+  }
+  return c;
+}
+
+std::string FileHash(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError(path.string() + ": cannot open for hashing");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  return "fnv1a64:" + Hex(Fnv1a(bytes.data(), bytes.size()));
+}
+
+}  // namespace tdes

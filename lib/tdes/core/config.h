@@ -1,0 +1,115 @@
+// The run configuration: YAML files mapped onto plain structs whose defaults live here.
+//
+// Keys and meanings follow the design notes ("Config"). Loading rejects unknown keys, wrong
+// types and out-of-range values with a UsageError that names the file, line and key path, e.g.
+//   configs/reach.yaml:12:3: ppo.learning_rate: expected a number > 0, got -1
+// `--set a.b=value` overrides (value parsed as YAML) are applied before validation; errors in
+// them name the override instead of a line. The resolved config round-trips through
+// ConfigToYaml / ConfigFromJson exactly (doubles are printed in shortest round-trip form).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace tdes {
+
+struct EnvConfig {
+  int num_envs = 512;
+};
+
+struct HandoffConfig {
+  bool enabled = true;              // false: PPO runs to the full budget (the PPO-only arm)
+  double success_rate = 0.5;        // rolling training success that triggers handoff; 0 = off
+  int window = 200;                 // finished training episodes in the rolling success
+  int plateau_iterations = 0;       // iterations without a new best return; 0 = off
+  double max_fraction = 0.83;       // PPO's share of total_env_steps (always on when enabled)
+};
+
+struct BudgetConfig {
+  std::int64_t total_env_steps = 50000000;  // PPO + refinement, the equal-budget unit
+  HandoffConfig handoff;
+};
+
+struct NetConfig {
+  std::vector<int> hidden = {256, 128, 64};
+  std::string activation = "elu";  // elu | tanh | relu
+};
+
+struct PpoConfig {
+  int steps_per_env = 24;
+  double learning_rate = 1.0e-4;
+  std::string schedule = "adaptive";  // adaptive | fixed | linear
+  double desired_kl = 0.01;
+  double gamma = 0.99;
+  double lam = 0.95;
+  double clip = 0.2;
+  bool value_clip = true;
+  double entropy_coef = 0.006;
+  double value_coef = 1.0;
+  int epochs = 5;
+  int minibatches = 4;
+  double max_grad_norm = 1.0;
+  double init_std = 1.0;
+  bool normalize_observations = true;
+  double obs_clip = 10.0;  // normalized observations are clipped to +-obs_clip
+  NetConfig actor;
+  NetConfig critic;
+  int checkpoint_every = 50;  // iterations; 0 = only at the end
+};
+
+struct EsConfig {
+  // tdes | gaussian | gaussian_matched | uniform | truncated_gaussian | beta | raised_cosine
+  std::string method = "tdes";
+  double beta = 2.0;  // shape of the symmetric Beta(beta, beta) law on [-1, 1] (method beta)
+  double sigma = 0.0125;
+  double sigma_decay = 0.99;
+  double sigma_min = 1.0e-3;
+  double learning_rate = 0.005;
+  std::string optimizer = "sgd";  // sgd | adam
+  double weight_decay = 0.0;
+  int pairs = 32;
+  int episodes_per_candidate = 1;
+  double action_std = 0.01;
+  int eval_every = 5;
+};
+
+struct EvalConfig {
+  int episodes = 200;
+  std::uint64_t seed = 1000000;  // eval streams (Stream::kEvalEnv) never overlap training ones
+};
+
+struct Config {
+  std::string task;  // required: a registered task name
+  std::uint64_t seed = 0;
+  int threads = 0;  // 0 = all cores
+  EnvConfig env;
+  BudgetConfig budget;
+  PpoConfig ppo;
+  EsConfig es;
+  EvalConfig eval;
+};
+
+inline const std::vector<std::string> kEsMethods = {
+    "tdes", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta",
+    "raised_cosine"};
+
+// Reads, overrides and validates a config file. Every failure is a UsageError naming
+// file:line:column and the key path (or the --set override).
+Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+// Same from YAML text; `source` stands for the file name in messages.
+Config ParseConfig(const std::string& yaml, const std::string& source,
+                   const std::vector<std::string>& overrides = {});
+// Applies overrides to an already resolved config (e.g. one read back from a checkpoint).
+Config OverrideConfig(const Config& base, const std::vector<std::string>& overrides);
+
+// The resolved config as YAML (every key, shortest round-trip doubles) and as JSON.
+std::string ConfigToYaml(const Config& c);
+nlohmann::json ConfigToJson(const Config& c);
+// Rebuilds a config from ConfigToJson's output, validating it like a file.
+Config ConfigFromJson(const nlohmann::json& j, const std::string& source);
+
+}  // namespace tdes
