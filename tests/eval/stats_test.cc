@@ -38,9 +38,9 @@ TEST(Stats, MeanAndSampleStd) {
 }
 
 TEST(Stats, TrimMeanCutsIntOfAQuarterFromEachEnd) {
-  EXPECT_NEAR(TrimMean(std::vector<double>{1, 2, 3, 100}, 0.25), 2.5, kTol);     // n 4: cut 1
-  EXPECT_NEAR(TrimMean(std::vector<double>{100, 1, 2, 3, 4}, 0.25), 3.0, kTol);  // n 5: cut 1
-  EXPECT_NEAR(TrimMean(std::vector<double>{0, 1, 10}, 0.25), 11.0 / 3.0, kTol);  // n 3: none
+  EXPECT_NEAR(TrimMean(std::vector<double>{1, 2, 3, 100}, 0.25), 2.5, kTol);          // n 4: cut 1
+  EXPECT_NEAR(TrimMean(std::vector<double>{100, 1, 2, 3, 4}, 0.25), 3.0, kTol);       // n 5: cut 1
+  EXPECT_NEAR(TrimMean(std::vector<double>{0, 1, 10}, 0.25), 11.0 / 3.0, kTol);       // n 3: none
   EXPECT_NEAR(TrimMean(std::vector<double>{0, 1, 2, 3, 4, 5, 60}, 0.25), 3.0, kTol);  // 7: 1
   EXPECT_NEAR(TrimMean(std::vector<double>{-9, -9, 1, 2, 3, 4, 9, 9}, 0.25), 2.5, kTol);  // 8: 2
   EXPECT_EQ(TrimMean(std::vector<double>{0.7}, 0.25), 0.7);
@@ -48,8 +48,8 @@ TEST(Stats, TrimMeanCutsIntOfAQuarterFromEachEnd) {
 
 TEST(Stats, ProbabilityOfImprovementCountsTiesHalf) {
   // 1 vs 1 twice: two ties; 0 vs 1 twice: losses -> (0.5 + 0.5) / 4
-  EXPECT_NEAR(ProbabilityOfImprovement(std::vector<double>{1, 0}, std::vector<double>{1, 1}),
-              0.25, kTol);
+  EXPECT_NEAR(ProbabilityOfImprovement(std::vector<double>{1, 0}, std::vector<double>{1, 1}), 0.25,
+              kTol);
   EXPECT_EQ(ProbabilityOfImprovement(std::vector<double>{0.5}, std::vector<double>{0.5}), 0.5);
   EXPECT_EQ(ProbabilityOfImprovement(std::vector<double>{1, 2, 3}, std::vector<double>{0}), 1.0);
   EXPECT_EQ(ProbabilityOfImprovement(std::vector<double>{0}, std::vector<double>{1, 2}), 0.0);
@@ -93,8 +93,8 @@ ResultsTable Table(const std::string& csv) { return ParseResultsCsv(csv, "test.c
 
 TEST(Stats, BootstrapOfSingleRunsIsAPoint) {
   // one run per task: every resample equals the data, so every CI collapses onto its estimate
-  const ResultsTable t = Table(
-      "task,method,seed,success_rate\na,x,0,0.3\nb,x,0,0.7\na,y,0,0.3\nb,y,0,0.2\n");
+  const ResultsTable t =
+      Table("task,method,seed,success_rate\na,x,0,0.3\nb,x,0,0.7\na,y,0,0.3\nb,y,0,0.2\n");
   StatsOptions o;
   o.reps = 200;
   o.profile_reps = 50;
@@ -108,7 +108,7 @@ TEST(Stats, BootstrapOfSingleRunsIsAPoint) {
   }
   EXPECT_NEAR(r.aggregate[0].iqm, 0.5, kTol);
   EXPECT_NEAR(r.aggregate[0].optimality_gap, 0.5, kTol);
-  ASSERT_EQ(r.improvements.size(), 2u);  // x over y and y over x
+  ASSERT_EQ(r.improvements.size(), 2u);          // x over y and y over x
   EXPECT_NEAR(r.improvements[0].p, 0.75, kTol);  // task a ties, task b x wins
   EXPECT_NEAR(r.improvements[0].ci.low, 0.75, kTol);
   EXPECT_NEAR(r.improvements[1].p, 0.25, kTol);
@@ -222,10 +222,11 @@ TEST(StatsFixture, AggregatesImprovementAndProfileMatchScipy) {
 
   ASSERT_EQ(r.tau.size(), 101u);
   const int at[] = {0, 50, 70, 75, 95, 99, 100};
-  const double ppo[] = {1.0, 0.7333333333333333, 0.4, 0.26666666666666666,
-                        0.06666666666666667, 0.06666666666666667, 0.0};
-  const double gauss[] = {1.0, 0.8, 0.4, 0.26666666666666666, 0.13333333333333333,
-                          0.06666666666666667, 0.0};
+  const double ppo[] = {
+      1.0, 0.7333333333333333, 0.4, 0.26666666666666666, 0.06666666666666667, 0.06666666666666667,
+      0.0};
+  const double gauss[] = {
+      1.0, 0.8, 0.4, 0.26666666666666666, 0.13333333333333333, 0.06666666666666667, 0.0};
   const double tdes[] = {1.0, 1.0, 0.8, 0.6, 0.26666666666666666, 0.06666666666666667, 0.0};
   for (int k = 0; k < 7; ++k) {
     EXPECT_NEAR(r.profiles[0].fraction[at[k]], ppo[k], kTol) << "tau index " << at[k];
@@ -240,12 +241,10 @@ TEST(StatsFixture, AllOrderedPairsWithoutBaseline) {
   const struct {
     const char *x, *y;
     double p;
-  } expected[] = {{"ppo", "gaussian_es", 0.4333333333333333},
-                  {"ppo", "tdes", 0.15333333333333335},
-                  {"gaussian_es", "ppo", 0.5666666666666668},
-                  {"gaussian_es", "tdes", 0.19999999999999998},
-                  {"tdes", "ppo", 0.8466666666666667},
-                  {"tdes", "gaussian_es", 0.7999999999999999}};
+  } expected[] = {
+      {"ppo", "gaussian_es", 0.4333333333333333}, {"ppo", "tdes", 0.15333333333333335},
+      {"gaussian_es", "ppo", 0.5666666666666668}, {"gaussian_es", "tdes", 0.19999999999999998},
+      {"tdes", "ppo", 0.8466666666666667},        {"tdes", "gaussian_es", 0.7999999999999999}};
   for (int k = 0; k < 6; ++k) {
     EXPECT_EQ(r.improvements[k].x, expected[k].x);
     EXPECT_EQ(r.improvements[k].y, expected[k].y);
@@ -341,8 +340,8 @@ TEST(StatsFixture, JsonHasTheDesignKeys) {
   for (const char* k : {"n", "mean", "std", "min", "max", "p5", "p95"}) {
     EXPECT_TRUE(j["per_task"]["lift_cube"]["ppo"].contains(k)) << k;
   }
-  for (const char* k : {"iqm", "iqm_ci", "mean", "mean_ci", "median", "median_ci",
-                        "optimality_gap", "optimality_gap_ci"}) {
+  for (const char* k : {"iqm", "iqm_ci", "mean", "mean_ci", "median", "median_ci", "optimality_gap",
+                        "optimality_gap_ci"}) {
     EXPECT_TRUE(j["aggregate"]["tdes"].contains(k)) << k;
   }
   EXPECT_EQ(j["aggregate"]["tdes"]["iqm_ci"].size(), 2u);
@@ -382,8 +381,7 @@ TEST(Stats, BadOptionsAreUsageErrors) {
   } catch (const UsageError& e) {
     EXPECT_EQ(std::string(e.what()), "--baseline 'nope' is not a method in test.csv (methods: x)");
   }
-  EXPECT_THROW(ComputeStats(Table("task,method,seed,success_rate\na,tau,0,0.3\n"), {}),
-               UsageError);
+  EXPECT_THROW(ComputeStats(Table("task,method,seed,success_rate\na,tau,0,0.3\n"), {}), UsageError);
 }
 
 }  // namespace

@@ -62,8 +62,8 @@ std::vector<std::string> SplitLine(std::string_view line, const std::string& sou
       i = comma;
     } else {
       const std::size_t comma = line.find(',', i);
-      field = std::string(Trim(line.substr(i, comma == std::string_view::npos ? line.npos
-                                                                                : comma - i)));
+      field = std::string(
+          Trim(line.substr(i, comma == std::string_view::npos ? line.npos : comma - i)));
       i = comma;
     }
     fields.push_back(std::move(field));
@@ -129,8 +129,9 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     const auto [ln, line] = lines[r];
     const std::vector<std::string> f = SplitLine(line, source, ln);
     if (f.size() != header.size()) {
-      Fail(source, ln, std::to_string(f.size()) + " fields, expected " +
-                           std::to_string(header.size()) + " as in the header");
+      Fail(source, ln,
+           std::to_string(f.size()) + " fields, expected " + std::to_string(header.size()) +
+               " as in the header");
     }
     const std::string& task = f[col[0]];
     const std::string& method = f[col[1]];
@@ -140,16 +141,16 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     if (method.empty()) Fail(source, ln, "empty method name");
 
     std::int64_t seed = 0;
-    const auto [sp, sec] = std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(),
-                                           seed);
+    const auto [sp, sec] =
+        std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
     if (seed_text.empty() || sec != std::errc() || sp != seed_text.data() + seed_text.size()) {
       Fail(source, ln, "seed '" + seed_text + "' is not an integer");
     }
     double score = 0.0;
-    const auto [vp, vec] = std::from_chars(score_text.data(),
-                                           score_text.data() + score_text.size(), score);
-    if (score_text.empty() || vec != std::errc() ||
-        vp != score_text.data() + score_text.size() || !std::isfinite(score)) {
+    const auto [vp, vec] =
+        std::from_chars(score_text.data(), score_text.data() + score_text.size(), score);
+    if (score_text.empty() || vec != std::errc() || vp != score_text.data() + score_text.size() ||
+        !std::isfinite(score)) {
       Fail(source, ln, "success_rate '" + score_text + "' is not a number");
     }
     if (score < 0.0 || score > 1.0) {
@@ -158,9 +159,9 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     const auto key = std::make_tuple(task, method, seed);
     const auto [it, inserted] = first_line.emplace(key, ln);
     if (!inserted) {
-      Fail(source, ln, "duplicate row for task '" + task + "', method '" + method + "', seed " +
-                           std::to_string(seed) + " (first at line " +
-                           std::to_string(it->second) + ")");
+      Fail(source, ln,
+           "duplicate row for task '" + task + "', method '" + method + "', seed " +
+               std::to_string(seed) + " (first at line " + std::to_string(it->second) + ")");
     }
     const std::size_t t = IndexOf(table.tasks, task);
     if (t == task_first_line.size()) task_first_line.push_back(ln);

@@ -191,8 +191,8 @@ AggregateSample Aggregates(const Resampler& r, std::vector<double>& task_means) 
   const std::size_t nt = r.num_tasks();
   task_means.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) task_means[t] = r.TaskMean(t);
-  const double mean = std::accumulate(task_means.begin(), task_means.end(), 0.0) /
-                      static_cast<double>(nt);
+  const double mean =
+      std::accumulate(task_means.begin(), task_means.end(), 0.0) / static_cast<double>(nt);
   std::sort(task_means.begin(), task_means.end());
   return {r.Iqm(), mean, PercentileOfSorted(task_means, 50.0), r.OptimalityGap(1.0)};
 }
@@ -251,8 +251,8 @@ std::vector<std::size_t> ProfileStarts(const std::vector<double>& pooled,
                                        const std::vector<double>& tau) {
   std::vector<std::size_t> start;
   for (const double t : tau) {
-    start.push_back(
-        static_cast<std::size_t>(std::upper_bound(pooled.begin(), pooled.end(), t) - pooled.begin()));
+    start.push_back(static_cast<std::size_t>(std::upper_bound(pooled.begin(), pooled.end(), t) -
+                                             pooled.begin()));
   }
   return start;
 }
@@ -440,8 +440,8 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
     if (it == table.methods.end()) {
       std::string valid;
       for (const auto& m : table.methods) valid += (valid.empty() ? "" : ", ") + m;
-      throw UsageError("--baseline '" + options.baseline + "' is not a method in " +
-                       table.source + " (methods: " + valid + ")");
+      throw UsageError("--baseline '" + options.baseline + "' is not a method in " + table.source +
+                       " (methods: " + valid + ")");
     }
     baseline = static_cast<std::size_t>(it - table.methods.begin());
   }
@@ -483,8 +483,10 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
     }
   }
   for (const auto& [x, y] : pairs) {
-    report.improvements.push_back({table.methods[x], table.methods[y],
-                                   AggregateProbabilityOfImprovement(runs[x], runs[y]), {}});
+    report.improvements.push_back({table.methods[x],
+                                   table.methods[y],
+                                   AggregateProbabilityOfImprovement(runs[x], runs[y]),
+                                   {}});
   }
 
   // the main bootstrap: one resample of every method per rep
@@ -495,7 +497,8 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
   std::vector<std::vector<PairTask>> pair_tasks;
   for (const auto& [x, y] : pairs) {
     std::vector<PairTask> pts;
-    for (std::size_t t = 0; t < nt; ++t) pts.push_back(PreparePairTask(rs[x].sorted(t), rs[y].sorted(t)));
+    for (std::size_t t = 0; t < nt; ++t)
+      pts.push_back(PreparePairTask(rs[x].sorted(t), rs[y].sorted(t)));
     pair_tasks.push_back(std::move(pts));
   }
   const auto reps = static_cast<std::size_t>(options.reps);
@@ -574,8 +577,8 @@ nlohmann::ordered_json ToJson(const StatsReport& r) {
     for (std::size_t m = 0; m < r.methods.size(); ++m) {
       const TaskMethodSummary& s = r.per_task[t][m];
       // NaN (the std of a single run) is written as null
-      jt[r.methods[m]] = {{"n", s.n},       {"mean", s.mean}, {"std", s.std}, {"min", s.min},
-                          {"max", s.max},   {"p5", s.p5},     {"p95", s.p95}};
+      jt[r.methods[m]] = {{"n", s.n},     {"mean", s.mean}, {"std", s.std}, {"min", s.min},
+                          {"max", s.max}, {"p5", s.p5},     {"p95", s.p95}};
     }
   }
   auto& agg = j["aggregate"] = nlohmann::ordered_json::object();
@@ -673,9 +676,9 @@ int RunStatsCommand(const StatsCommand& c) {
   const StatsReport report = ComputeStats(table, c.options);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  spdlog::info("stats: {} rows, {} tasks, {} methods, {} + {} profile reps in {:.3f} s",
-               table.rows, table.tasks.size(), table.methods.size(), c.options.reps,
-               c.options.profile_reps, seconds);
+  spdlog::info("stats: {} rows, {} tasks, {} methods, {} + {} profile reps in {:.3f} s", table.rows,
+               table.tasks.size(), table.methods.size(), c.options.reps, c.options.profile_reps,
+               seconds);
   const std::string md = ToMarkdown(report);
   if (!c.json.empty()) WriteText(c.json, ToJson(report).dump(2) + "\n");
   if (!c.markdown.empty()) WriteText(c.markdown, md);
