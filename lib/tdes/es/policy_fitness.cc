@@ -1,0 +1,125 @@
+#include "tdes/es/policy_fitness.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "tdes/core/error.h"
+
+namespace tdes {
+
+struct PolicyFitness::Worker {
+  std::unique_ptr<MjEnv> env;
+  Policy policy;
+  PolicyBuffers buffers;
+  RowMatrix obs, action;
+};
+
+PolicyFitness::PolicyFitness(const TaskEntry& task, SharedModel model, const Policy& policy,
+                             PolicyFitnessOptions options)
+    : spec_(task.spec), options_(options) {
+  if (options_.episodes_per_candidate < 1) {
+    throw UsageError("es.episodes_per_candidate must be >= 1, got " +
+                     std::to_string(options_.episodes_per_candidate));
+  }
+  if (!(options_.action_std >= 0.0)) throw UsageError("es.action_std must be >= 0");
+  if (policy.obs_dim() != spec_.obs_dim || policy.action_dim() != spec_.action_dim) {
+    throw UsageError("policy is " + std::to_string(policy.obs_dim()) + " -> " +
+                     std::to_string(policy.action_dim()) + " but task " + spec_.name + " is " +
+                     std::to_string(spec_.obs_dim) + " -> " + std::to_string(spec_.action_dim));
+  }
+  const int threads = options_.threads > 0 ? options_.threads : omp_get_max_threads();
+  options_.threads = threads;
+  for (int i = 0; i < threads; ++i) {
+    auto w = std::make_unique<Worker>();
+    w->env = task.make(model);
+    w->policy = policy;
+    w->obs = RowMatrix::Zero(1, spec_.obs_dim);
+    w->action = RowMatrix::Zero(1, spec_.action_dim);
+    workers_.push_back(std::move(w));
+  }
+}
+
+PolicyFitness::~PolicyFitness() = default;
+
+std::int64_t PolicyFitness::MaxSteps(int candidates) const {
+  return static_cast<std::int64_t>(candidates) * options_.episodes_per_candidate *
+         spec_.episode_steps;
+}
+
+void PolicyFitness::RunEpisode(Worker& w, std::uint64_t generation, int episode, double& ret,
+                               std::int64_t& steps) const {
+  // the episode's key is shared by every candidate of the generation (common random numbers)
+  const std::uint64_t gen_key = StreamSeed(options_.seed, Stream::kEsActions, generation);
+  w.env->Seed(StreamSeed(gen_key, Stream::kEnv, static_cast<std::uint64_t>(episode)));
+  Rng action_rng(gen_key, Stream::kEsActions, static_cast<std::uint64_t>(episode));
+  w.env->Reset();
+  const auto od = static_cast<std::size_t>(spec_.obs_dim);
+  const auto ad = static_cast<std::size_t>(spec_.action_dim);
+  double discount = 1.0;
+  ret = 0.0;
+  steps = 0;
+  for (;;) {
+    w.env->Observe({w.obs.data(), od});
+    w.policy.Sample(w.obs, w.action, action_rng, w.buffers, options_.action_std);
+    const StepOutcome out = w.env->Step({w.action.data(), ad});
+    ++steps;
+    if (out.unstable) break;
+    ret += discount * out.reward;
+    discount *= options_.gamma;
+    if (out.terminated || out.truncated) break;
+  }
+}
+
+std::int64_t PolicyFitness::Evaluate(const Population& pop, int begin, int end,
+                                     std::span<double> fitness) {
+  const int e_count = options_.episodes_per_candidate;
+  const int items = (end - begin) * e_count;
+  returns_.assign(items, 0.0);
+  steps_.assign(items, 0);
+  const int threads = std::min(options_.threads, std::max(items, 1));
+#pragma omp parallel num_threads(threads)
+  {
+    Worker& w = *workers_[omp_get_thread_num()];
+    int loaded = -1;
+#pragma omp for schedule(dynamic, 1)
+    for (int k = 0; k < items; ++k) {
+      const int c = begin + k / e_count;
+      if (c != loaded) {
+        pop.Candidate(c, {w.policy.parameters().data(),
+                          static_cast<std::size_t>(w.policy.num_parameters())});
+        loaded = c;
+      }
+      RunEpisode(w, pop.generation, k % e_count, returns_[k], steps_[k]);
+    }
+  }
+  std::int64_t total = 0;
+  for (int c = begin; c < end; ++c) {
+    double sum = 0.0;
+    for (int e = 0; e < e_count; ++e) {
+      const int k = (c - begin) * e_count + e;
+      sum += returns_[k];
+      total += steps_[k];
+    }
+    fitness[c - begin] = sum / e_count;
+  }
+  return total;
+}
+
+double PolicyFitness::EvaluateParameters(std::span<const double> params,
+                                         std::uint64_t generation) {
+  Worker& w = *workers_[0];
+  w.policy.parameters() = Eigen::Map<const Vector>(params.data(), static_cast<Eigen::Index>(params.size()));
+  double sum = 0.0;
+  for (int e = 0; e < options_.episodes_per_candidate; ++e) {
+    double ret = 0.0;
+    std::int64_t steps = 0;
+    RunEpisode(w, generation, e, ret, steps);
+    sum += ret;
+  }
+  return sum / options_.episodes_per_candidate;
+}
+
+}  // namespace tdes

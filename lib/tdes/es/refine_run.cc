@@ -1,0 +1,485 @@
+#include "tdes/es/refine_run.h"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "tdes/core/error.h"
+#include "tdes/env/registry.h"
+#include "tdes/es/policy_fitness.h"
+#include "tdes/eval/evaluate.h"
+#include "tdes/nn/policy.h"
+
+namespace tdes {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::string Join(const std::vector<int>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+// same rules as tdes-train's run folders
+void CheckFolder(const fs::path& out, bool resume, bool force) {
+  if (resume && force) throw UsageError("--resume and --force exclude each other");
+  if (resume) {
+    if (!fs::exists(out / "checkpoints" / "latest.ckpt")) {
+      throw UsageError("--resume: " + (out / "checkpoints" / "latest.ckpt").string() +
+                       " does not exist (nothing to resume)");
+    }
+    return;
+  }
+  if (fs::exists(out) && !fs::is_directory(out)) {
+    throw UsageError(out.string() + " exists and is not a folder");
+  }
+  if (fs::exists(out) && !fs::is_empty(out) && !force) {
+    throw UsageError("run folder " + out.string() +
+                     " already exists (use --resume to continue it or --force to overwrite it)");
+  }
+}
+
+// keeps metrics lines of generations < next (a crashed run may have logged past its checkpoint)
+double TruncateMetrics(const fs::path& file, std::int64_t next) {
+  std::ifstream in(file);
+  std::string text, line;
+  double wall = 0.0;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    json j;
+    try {
+      j = json::parse(line);
+    } catch (const json::exception&) {
+      break;
+    }
+    if (!j.contains("generation") || j["generation"].get<std::int64_t>() >= next) break;
+    if (j.contains("wall_seconds") && j["wall_seconds"].is_number()) wall = j["wall_seconds"];
+    text += line + "\n";
+  }
+  in.close();
+  WriteFileAtomic(file, text);
+  return wall;
+}
+
+class LogFile {
+ public:
+  explicit LogFile(const fs::path& path)
+      : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path.string())) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~LogFile() { std::erase(spdlog::default_logger()->sinks(), sink_); }
+  LogFile(const LogFile&) = delete;
+  LogFile& operator=(const LogFile&) = delete;
+
+ private:
+  spdlog::sink_ptr sink_;
+};
+
+PolicyFitnessOptions FitnessOptions(const Config& cfg) {
+  PolicyFitnessOptions f;
+  f.episodes_per_candidate = cfg.es.episodes_per_candidate;
+  f.action_std = cfg.es.action_std;
+  f.gamma = cfg.ppo.gamma;
+  f.seed = cfg.seed;
+  f.threads = cfg.threads;
+  return f;
+}
+
+json OptimizerStateJson(const EsOptimizer::State& s) {
+  return {{"t", s.t}, {"m", ToBinary(s.m)}, {"v", ToBinary(s.v)}};
+}
+
+EsOptimizer::State OptimizerStateFromJson(const json& j, const std::string& what) {
+  EsOptimizer::State s;
+  s.t = j.at("t").get<std::int64_t>();
+  s.m = FromBinary(j.at("m"), what + ".m");
+  s.v = FromBinary(j.at("v"), what + ".v");
+  return s;
+}
+
+struct CenterEval {
+  double ret = NAN, success = NAN;
+  std::int64_t steps = 0;
+};
+
+CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Policy policy,
+                          std::span<const double> theta, const Config& cfg) {
+  policy.parameters() =
+      Eigen::Map<const Vector>(theta.data(), static_cast<Eigen::Index>(theta.size()));
+  PolicyBuffers ws;
+  const BatchPolicy act = [&](VecEnv&, const RowMatrix& obs, RowMatrix& actions) {
+    policy.Act(obs, actions, ws);
+  };
+  EvalOptions eo;
+  eo.episodes = cfg.eval.episodes;
+  eo.seed = cfg.eval.seed;
+  eo.threads = cfg.threads;
+  const EvalResult r = Evaluate(task, model, act, eo);
+  return {r.mean_return, r.success_rate, r.env_steps};
+}
+
+}  // namespace
+
+RefinerOptions RefinerOptionsFromConfig(const Config& cfg) {
+  RefinerOptions o;
+  LawParams params;
+  params.beta_alpha = cfg.es.beta;
+  o.law = PerturbationLaw::FromName(cfg.es.method, params);
+  o.seed = cfg.seed;
+  o.pairs = cfg.es.pairs;
+  o.sigma = cfg.es.sigma;
+  o.sigma_decay = cfg.es.sigma_decay;
+  o.sigma_min = cfg.es.sigma_min;
+  o.optimizer.kind = ParseEsOptimizer(cfg.es.optimizer);
+  o.optimizer.learning_rate = cfg.es.learning_rate;
+  o.optimizer.weight_decay = cfg.es.weight_decay;
+  o.threads = cfg.threads;
+  ValidateRefinerOptions(o);
+  return o;
+}
+
+void CheckCheckpointMatchesConfig(const Checkpoint& c, const Config& cfg,
+                                  const std::string& source) {
+  if (c.task != cfg.task) {
+    throw UsageError(source + ": checkpoint is for task '" + c.task + "', the config is for '" +
+                     cfg.task + "'");
+  }
+  std::vector<int> want = {c.obs_dim};
+  want.insert(want.end(), cfg.ppo.actor.hidden.begin(), cfg.ppo.actor.hidden.end());
+  want.push_back(c.action_dim);
+  if (c.actor.sizes != want || c.actor.activation != cfg.ppo.actor.activation) {
+    throw UsageError(source + ": checkpoint actor is " + Join(c.actor.sizes) + " " +
+                     c.actor.activation + ", the config's ppo.actor is " + Join(want) + " " +
+                     cfg.ppo.actor.activation);
+  }
+}
+
+std::vector<double> SampleNoise(const Config& cfg, std::int64_t n) {
+  if (n < 1) throw UsageError("--sample-noise N needs N >= 1, got " + std::to_string(n));
+  const RefinerOptions o = RefinerOptionsFromConfig(cfg);
+  const NoiseGenerator noise(o.seed, o.law);
+  std::vector<double> u(static_cast<std::size_t>(n));
+  noise.Fill(0, 0, 0, u);
+  for (double& x : u) x *= o.sigma;
+  return u;
+}
+
+RefineResult RunRefinement(const RefineOptions& o) {
+  const Config& cfg = o.config;
+  Communicator* comm = o.comm;
+  LocalCommunicator local;
+  if (comm == nullptr) comm = &local;
+  const bool root = comm->rank() == 0;
+  CheckFolder(o.out, o.resume, o.force);
+  const fs::path ckpt_dir = o.out / "checkpoints";
+  const fs::path latest = ckpt_dir / "latest.ckpt";
+  const RefinerOptions ropt_base = RefinerOptionsFromConfig(cfg);
+
+  // the parent, and (on resume) the run's own latest checkpoint
+  Checkpoint resume_ckpt;
+  fs::path from = o.from;
+  std::string parent_hash;
+  if (o.resume) {
+    resume_ckpt = LoadCheckpoint(latest, cfg.task);
+    const json& es = resume_ckpt.state.at("es");
+    const fs::path stored_from = es.at("parent_path").get<std::string>();
+    parent_hash = es.at("parent_hash").get<std::string>();
+    if (from.empty()) from = stored_from;
+  }
+  if (from.empty()) throw UsageError("--from CKPT is required");
+  if (!fs::exists(from)) throw UsageError("--from: " + from.string() + " does not exist");
+  Checkpoint parent = LoadCheckpoint(from, cfg.task);
+  CheckCheckpointMatchesConfig(parent, cfg, from.string());
+  const std::string hash = FileHash(from);
+  if (o.resume && hash != parent_hash) {
+    throw UsageError("--resume: " + from.string() + " is not the checkpoint this run started from");
+  }
+  parent_hash = hash;
+
+  const std::int64_t parent_steps = parent.env_steps.ppo + parent.env_steps.es;
+  RefinerOptions ropt = ropt_base;
+  ropt.step_budget = std::max<std::int64_t>(0, cfg.budget.total_env_steps - parent_steps);
+
+  const TaskEntry& task = FindTask(cfg.task);
+  const SharedModel model = LoadTaskModel(task);
+  Policy policy = PolicyFromCheckpoint(parent);
+  policy.normalizer().set_frozen(true);
+  PolicyFitness fitness(task, model, policy, FitnessOptions(cfg));
+  std::vector<double> theta0(policy.parameters().data(),
+                             policy.parameters().data() + policy.num_parameters());
+  Refiner refiner(ropt, theta0, fitness, comm);
+
+  std::unique_ptr<LogFile> log_file;
+  double wall_offset = 0.0;
+  if (root) {
+    if (!o.resume && o.force && fs::exists(o.out)) fs::remove_all(o.out);
+    fs::create_directories(ckpt_dir);
+    log_file = std::make_unique<LogFile>(o.out / "refine.log");
+    WriteFileAtomic(o.out / "config.yaml", ConfigToYaml(cfg));
+  }
+  comm->Barrier();
+  if (o.resume) {
+    const json& es = resume_ckpt.state.at("es");
+    RefinerState s;
+    s.theta = resume_ckpt.actor.params;
+    s.sigma = resume_ckpt.schedule.sigma;
+    s.generation = resume_ckpt.schedule.generation;
+    s.env_steps = es.at("env_steps").get<std::int64_t>();
+    s.optimizer = OptimizerStateFromJson(es.at("optimizer"), latest.string() + ": state.es.optimizer");
+    refiner.Restore(s);
+    if (root) {
+      wall_offset = TruncateMetrics(o.out / "metrics.jsonl", refiner.generation());
+      spdlog::info("resumed {} at generation {} ({} refinement env steps)", latest.string(),
+                   refiner.generation(), refiner.env_steps());
+    }
+  } else if (root) {
+    spdlog::info("refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
+                 "refinement budget {} env steps ({} per generation at most)",
+                 from.string(), cfg.task, cfg.seed, cfg.es.method, theta0.size(), ropt.pairs,
+                 cfg.es.episodes_per_candidate, ropt.step_budget, refiner.max_generation_steps());
+  }
+
+  RefineResult result;
+  const auto save = [&](const fs::path& path) {
+    Checkpoint c = parent;
+    const RefinerState s = refiner.Save();
+    c.actor.params = s.theta;
+    c.normalizer.frozen = true;
+    const EsOptimizerOptions& oo = ropt.optimizer;
+    c.optimizer = {};
+    c.optimizer.kind = EsOptimizerName(oo.kind);
+    c.optimizer.steps = s.optimizer.t;
+    c.optimizer.beta1 = oo.beta1;
+    c.optimizer.beta2 = oo.beta2;
+    c.optimizer.eps = oo.epsilon;
+    c.optimizer.m = s.optimizer.m;
+    c.optimizer.v = s.optimizer.v;
+    c.schedule.learning_rate = oo.learning_rate;
+    c.schedule.sigma = s.sigma;
+    c.schedule.generation = s.generation;
+    c.env_steps.ppo = parent.env_steps.ppo;
+    c.env_steps.es = parent.env_steps.es + s.env_steps;
+    c.config = ConfigToJson(cfg);
+    c.source_revision = TDES_SOURCE_REVISION;
+    c.lineage = {parent_hash, cfg.es.method, "es"};
+    c.state = json::object();
+    c.state["es"] = {{"parent_path", fs::absolute(from).string()},
+                     {"parent_hash", parent_hash},
+                     {"env_steps", s.env_steps},
+                     {"optimizer", OptimizerStateJson(s.optimizer)}};
+    SaveCheckpoint(c, path);
+  };
+
+  std::ofstream metrics;
+  if (root) metrics.open(o.out / "metrics.jsonl", std::ios::app);
+  const auto start = Clock::now();
+  auto last_print = start;
+  const std::int64_t start_steps = refiner.env_steps();
+  const int eval_every = cfg.es.eval_every;
+  while (refiner.CanStep()) {
+    const GenerationResult g = refiner.Step();
+    CenterEval center;
+    const bool evaluate = eval_every > 0 && (g.generation + 1) % eval_every == 0;
+    if (root && evaluate) {
+      center = EvaluateCenter(task, model, policy, refiner.theta(), cfg);
+      result.center_return = center.ret;
+      result.center_success = center.success;
+    }
+    const double wall =
+        wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
+    if (root) {
+      const json line = {
+          {"generation", g.generation},
+          {"env_steps", parent_steps + refiner.env_steps()},
+          {"es_env_steps", refiner.env_steps()},
+          {"generation_env_steps", g.env_steps},
+          {"sigma", g.sigma},
+          {"learning_rate", g.learning_rate},
+          {"mean_fitness", g.mean_fitness},
+          {"max_fitness", g.max_fitness},
+          {"min_fitness", g.min_fitness},
+          {"center_return", evaluate ? NumberOrNull(center.ret) : json(nullptr)},
+          {"center_success", evaluate ? NumberOrNull(center.success) : json(nullptr)},
+          {"eval_env_steps", center.steps},
+          {"gradient_norm", g.gradient_norm},
+          {"update_norm", g.update_norm},
+          {"near_bound_fraction", g.near_bound_fraction},
+          {"generation_seconds", g.wall_seconds},
+          {"steps_per_second",
+           g.wall_seconds > 0.0 ? static_cast<double>(g.env_steps) / g.wall_seconds : 0.0},
+          {"wall_seconds", wall}};
+      metrics << line.dump() << "\n";
+      metrics.flush();
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      const double rate =
+          elapsed > 0.0 ? static_cast<double>(refiner.env_steps() - start_steps) / elapsed : 0.0;
+      char msg[256];
+      std::snprintf(msg, sizeof(msg),
+                    "gen %lld  steps %lld/%lld  %.0f steps/s  fitness %.3f [%.3f, %.3f]  "
+                    "sigma %.2e  |g| %.3g%s",
+                    static_cast<long long>(g.generation), static_cast<long long>(refiner.env_steps()),
+                    static_cast<long long>(ropt.step_budget), rate, g.mean_fitness, g.min_fitness,
+                    g.max_fitness, g.sigma, g.gradient_norm,
+                    evaluate ? ("  center " + std::to_string(center.ret) + " success " +
+                                std::to_string(center.success))
+                                   .c_str()
+                             : "");
+      if (o.progress_line) {
+        std::fprintf(stdout, "\r%-150s", msg);
+        std::fflush(stdout);
+      } else if (std::chrono::duration<double>(Clock::now() - last_print).count() >=
+                     o.log_every_seconds ||
+                 g.generation == 0 || evaluate) {
+        spdlog::info("{}", msg);
+        last_print = Clock::now();
+      }
+      if (evaluate) save(latest);
+    }
+    const bool stop = comm->Broadcast(root && o.stop_requested && o.stop_requested() ? 1 : 0) != 0;
+    if (stop) {
+      if (root) {
+        save(latest);
+        if (o.progress_line) std::fprintf(stdout, "\n");
+        spdlog::warn("interrupted after generation {}: wrote {}", g.generation, latest.string());
+      }
+      result.interrupted = true;
+      result.generations = refiner.generation();
+      result.es_env_steps = refiner.env_steps();
+      result.checkpoint = latest;
+      return result;
+    }
+  }
+  if (root && o.progress_line) std::fprintf(stdout, "\n");
+
+  // the final center evaluation, if the last generation was not evaluated
+  if (root && (eval_every <= 0 || refiner.generation() % eval_every != 0 || refiner.generation() == 0)) {
+    const CenterEval center = EvaluateCenter(task, model, policy, refiner.theta(), cfg);
+    result.center_return = center.ret;
+    result.center_success = center.success;
+  }
+  result.generations = refiner.generation();
+  result.es_env_steps = refiner.env_steps();
+  result.checkpoint = ckpt_dir / "final.ckpt";
+  if (root) {
+    save(latest);
+    fs::copy_file(latest, result.checkpoint, fs::copy_options::overwrite_existing);
+    const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
+    const json summary = {
+        {"task", cfg.task},
+        {"seed", cfg.seed},
+        {"method", cfg.es.method},
+        {"parent_checkpoint", fs::absolute(from).string()},
+        {"parent_hash", parent_hash},
+        {"generations", result.generations},
+        {"ppo_env_steps", parent.env_steps.ppo},
+        {"es_env_steps", parent.env_steps.es + result.es_env_steps},
+        {"refinement_budget_env_steps", ropt.step_budget},
+        {"total_env_steps", cfg.budget.total_env_steps},
+        {"final_sigma", refiner.sigma()},
+        {"center_return", NumberOrNull(result.center_return)},
+        {"center_success", NumberOrNull(result.center_success)},
+        {"wall_seconds", wall},
+        {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
+        {"source_revision", TDES_SOURCE_REVISION},
+    };
+    WriteFileAtomic(o.out / "summary.json", summary.dump(2) + "\n");
+    spdlog::info("refinement stopped after {} generations, {} env steps; center return {} "
+                 "success {}: {}",
+                 result.generations, result.es_env_steps, result.center_return,
+                 result.center_success, result.checkpoint.string());
+  }
+  comm->Barrier();
+  return result;
+}
+
+json DiagnoseVariance(const Config& cfg, const Checkpoint& ckpt, const std::string& name,
+                      int estimates) {
+  if (estimates < 2) {
+    throw UsageError("--diagnose-variance K needs K >= 2, got " + std::to_string(estimates));
+  }
+  CheckCheckpointMatchesConfig(ckpt, cfg, name);
+  const RefinerOptions base = RefinerOptionsFromConfig(cfg);
+  const TaskEntry& task = FindTask(cfg.task);
+  const SharedModel model = LoadTaskModel(task);
+  Policy policy = PolicyFromCheckpoint(ckpt);
+  policy.normalizer().set_frozen(true);
+  PolicyFitness fitness(task, model, policy, FitnessOptions(cfg));
+  const std::vector<double> theta(policy.parameters().data(),
+                                  policy.parameters().data() + policy.num_parameters());
+  const std::size_t d = theta.size();
+  const int m = base.pairs;
+
+  json laws = json::object();
+  std::map<std::string, double> mean_variance;
+  std::vector<double> fit(2 * m), scores(2 * m), w(m);
+  std::vector<std::vector<double>> g(estimates, std::vector<double>(d));
+  for (const std::string& law_name : PerturbationLaw::Names()) {
+    LawParams params;
+    params.beta_alpha = cfg.es.beta;
+    const NoiseGenerator noise(base.seed, PerturbationLaw::FromName(law_name, params));
+    for (int k = 0; k < estimates; ++k) {
+      Population pop{&noise, static_cast<std::uint64_t>(k), theta, base.sigma, m};
+      fitness.Evaluate(pop, 0, 2 * m, fit);
+      CenteredRanks(fit, scores);
+      PairWeights(scores, w);
+      EstimateGradient(noise, pop.generation, w, base.sigma, g[k], base.threads);
+    }
+    // per-coordinate variance over the K estimates (ddof 1), averaged over coordinates
+    double var_sum = 0.0;
+    for (std::size_t j = 0; j < d; ++j) {
+      double mean = 0.0;
+      for (int k = 0; k < estimates; ++k) mean += g[k][j];
+      mean /= estimates;
+      double v = 0.0;
+      for (int k = 0; k < estimates; ++k) v += (g[k][j] - mean) * (g[k][j] - mean);
+      var_sum += v / (estimates - 1);
+    }
+    double cos_sum = 0.0;
+    int cos_n = 0;
+    for (int a = 0; a < estimates; ++a) {
+      for (int b = a + 1; b < estimates; ++b) {
+        cos_sum += Cosine(g[a], g[b]);
+        ++cos_n;
+      }
+    }
+    mean_variance[law_name] = var_sum / static_cast<double>(d);
+    laws[law_name] = {{"mean_variance", mean_variance[law_name]},
+                      {"cosine", cos_sum / cos_n},
+                      {"mean_gradient_norm", [&] {
+                         double s = 0.0;
+                         for (const auto& e : g) s += Norm(e);
+                         return s / estimates;
+                       }()}};
+  }
+  for (auto& [law_name, entry] : laws.items()) {
+    const double v = mean_variance[law_name];
+    entry["reduction_vs_gaussian"] = 1.0 - v / mean_variance["gaussian"];
+    entry["reduction_vs_gaussian_matched"] = 1.0 - v / mean_variance["gaussian_matched"];
+  }
+  return {{"format", "tdes-variance-diagnostic"},
+          {"task", cfg.task},
+          {"checkpoint", name},
+          {"sigma", base.sigma},
+          {"pairs", m},
+          {"estimates", estimates},
+          {"parameters", d},
+          {"fitness_shaping", "centered_ranks"},
+          {"episodes_per_candidate", cfg.es.episodes_per_candidate},
+          {"action_std", cfg.es.action_std},
+          {"beta_alpha", cfg.es.beta},
+          {"truncated_std", LawParams{}.truncated_std},
+          {"laws", laws}};
+}
+
+}  // namespace tdes

@@ -1,0 +1,77 @@
+// tdes-refine's library entry points: an ES refinement run from a PPO (or refined) checkpoint,
+// the estimator-variance diagnostic and noise sampling.
+//
+// Run folder (same rules as tdes-train): config.yaml (resolved), metrics.jsonl (one object per
+// generation), refine.log, summary.json, checkpoints/latest.ckpt (every es.eval_every
+// generations, on interruption and at the end) and checkpoints/final.ckpt. An existing folder is
+// reused only with resume or force.
+//
+// A refined checkpoint is an ordinary tdes checkpoint (tdes-eval policy reads it): the actor
+// holds the refined parameters, critic, log-std and normalizer are the parent's (the normalizer
+// frozen), optimizer is the ES optimizer, schedule {learning_rate, sigma, generation},
+// env_steps {ppo: the parent's, es: the parent's es steps plus this run's}, lineage
+// {parent_hash: FileHash of --from, method: es.method, stage: "es"} and state.es (the resume
+// data: parent path and hash, refinement env steps).
+//
+// Budget: refinement may spend budget.total_env_steps - (parent ppo + es steps); a generation
+// starts only if its worst-case cost (2 pairs x episodes x episode_steps) fits. Center
+// evaluations (every es.eval_every generations, mean actions, eval.episodes on eval.seed) are
+// reported and never counted.
+//
+// MPI: with a Communicator of P ranks, the pairs are split over ranks, rank 0 evaluates the
+// center and writes every file, the stop decision is broadcast from rank 0.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tdes/core/checkpoint.h"
+#include "tdes/core/config.h"
+#include "tdes/es/communicator.h"
+#include "tdes/es/refiner.h"
+
+namespace tdes {
+
+struct RefineOptions {
+  Config config;
+  std::filesystem::path from;  // parent checkpoint (optional with resume)
+  std::filesystem::path out;
+  bool resume = false;
+  bool force = false;
+  std::function<bool()> stop_requested;  // polled after every generation (rank 0)
+  bool progress_line = false;
+  double log_every_seconds = 10.0;
+  Communicator* comm = nullptr;  // nullptr: one process
+};
+
+struct RefineResult {
+  bool interrupted = false;
+  std::int64_t generations = 0;
+  std::int64_t es_env_steps = 0;  // spent by refinement (this run and resumed parts)
+  double center_return = NAN;     // last center evaluation
+  double center_success = NAN;
+  std::filesystem::path checkpoint;
+};
+
+// The refiner settings of a config (law, schedule, optimizer, pairs, threads, seed).
+RefinerOptions RefinerOptionsFromConfig(const Config& config);
+// UsageError when the checkpoint is for another task or has other network shapes than the
+// config's ppo.actor.
+void CheckCheckpointMatchesConfig(const Checkpoint& ckpt, const Config& config,
+                                  const std::string& source);
+
+RefineResult RunRefinement(const RefineOptions& options);
+
+// K independent gradient estimates per law at the checkpoint's parameters (estimate k of every
+// law uses the episodes of generation k); the JSON of docs/stats.md ("The variance diagnostic").
+nlohmann::json DiagnoseVariance(const Config& config, const Checkpoint& ckpt,
+                                const std::string& checkpoint_name, int estimates);
+
+// n draws of sigma * u from the config's law (pair 0, generation 0, coordinates 0..n-1).
+std::vector<double> SampleNoise(const Config& config, std::int64_t n);
+
+}  // namespace tdes
