@@ -9,6 +9,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 
+# ccache, when installed, shares object files between build directories and rebuilds
+find_program(TDES_CCACHE ccache)
+if(TDES_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${TDES_CCACHE})
+endif()
+
 option(TDES_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TDES_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(TDES_WERROR "Treat warnings as errors" OFF)

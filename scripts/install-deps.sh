@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  build-essential cmake git pkg-config
+  build-essential cmake git pkg-config ccache
   # simulator: MuJoCo 2.2.2; its CMake target needs libqhull-dev and the OpenGL headers
   libmujoco-dev libmujoco-samples libqhull-dev libgl-dev
   # libraries
