@@ -1,6 +1,8 @@
 #include "tdes/env/registry.h"
 
 #include "tdes/core/error.h"
+#include "tdes/env/tasks/lift_cube.h"
+#include "tdes/env/tasks/open_drawer.h"
 #include "tdes/env/tasks/reach.h"
 
 namespace tdes {
@@ -8,6 +10,8 @@ namespace tdes {
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
       {ReachSpec(), MakeReach},
+      {LiftCubeSpec(), MakeLiftCube},
+      {OpenDrawerSpec(), MakeOpenDrawer},
   };
   return tasks;
 }

@@ -1,0 +1,151 @@
+// lift_cube: physical sanity of the scene, the observation layout, termination, and proof that
+// the task is solvable (the scripted expert) and not trivially solved (the zero policy).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "env/env_fixture.h"
+#include "tdes/core/mujoco.h"
+#include "tdes/env/registry.h"
+#include "tdes/env/vec_env.h"
+#include "tdes/eval/evaluate.h"
+
+namespace tdes {
+namespace {
+
+constexpr int kCubeQpos = 9;  // the cube's free joint follows the 9 robot joints
+
+double Dist(const double* a, const double* b) { return mju_dist3(a, b); }
+
+TEST(LiftCube, ZeroActionHoldsHomeAndCubeRestsOnTable) {
+  const long warnings_before = MujocoWarningCount();
+  VecEnv envs("lift_cube", 4, /*seed=*/21, Stream::kEnv, /*threads=*/2);
+  envs.Reset();
+  const mjModel* m = envs.env(0).model();
+  ASSERT_EQ(m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, "cube_joint")], kCubeQpos);
+  const int tcp = RequireId(m, mjOBJ_SITE, "tcp");
+  const RowMatrix zero = RowMatrix::Zero(envs.num_envs(), envs.action_dim());
+  double tcp0[4][3], cube_settled[4][3];
+  for (int i = 0; i < envs.num_envs(); ++i) {
+    std::copy_n(envs.env(i).data()->site_xpos + 3 * tcp, 3, tcp0[i]);
+  }
+  // 2 s at 50 Hz; the cube settles into its contact within the first 0.2 s
+  for (int t = 0; t < 100; ++t) {
+    envs.Step(zero);
+    if (t == 9) {
+      for (int i = 0; i < envs.num_envs(); ++i) {
+        std::copy_n(envs.env(i).data()->qpos + kCubeQpos, 3, cube_settled[i]);
+      }
+    }
+  }
+  for (int i = 0; i < envs.num_envs(); ++i) {
+    const mjData* d = envs.env(i).data();
+    EXPECT_LT(Dist(d->site_xpos + 3 * tcp, tcp0[i]), 0.005) << "env " << i;
+    EXPECT_LT(Dist(d->qpos + kCubeQpos, cube_settled[i]), 0.001) << "env " << i;
+    EXPECT_NEAR(d->qpos[kCubeQpos + 2], 0.02, 0.001) << "cube sits on the table top z = 0";
+  }
+  EXPECT_EQ(envs.unstable_resets(), 0);
+  testing::ExpectNoMujocoWarnings(envs, warnings_before);
+}
+
+TEST(LiftCube, ObservationLayoutAndResetRanges) {
+  VecEnv envs("lift_cube", 16, /*seed=*/5, Stream::kEnv, /*threads=*/1);
+  envs.Reset();
+  ASSERT_EQ(envs.obs_dim(), 36);
+  ASSERT_EQ(envs.action_dim(), 8);
+  const mjModel* m = envs.env(0).model();
+  const int target_mocap = m->body_mocapid[RequireId(m, mjOBJ_BODY, "target")];
+  for (int i = 0; i < envs.num_envs(); ++i) {
+    const mjData* d = envs.env(i).data();
+    const auto obs = envs.observations().row(i);
+    // at reset: home joints, at rest
+    for (int k = 0; k < 18; ++k) EXPECT_NEAR(obs[k], 0.0, 1e-12) << k;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(obs[18 + k], d->qpos[kCubeQpos + k]);
+      EXPECT_EQ(obs[21 + k], d->mocap_pos[3 * target_mocap + k]);
+    }
+    EXPECT_GE(obs[18], 0.4);
+    EXPECT_LE(obs[18], 0.6);
+    EXPECT_GE(obs[19], -0.25);
+    EXPECT_LE(obs[19], 0.25);
+    EXPECT_EQ(obs[20], 0.02);
+    EXPECT_EQ(d->qpos[kCubeQpos + 3], 1.0);  // unrotated
+    EXPECT_GE(obs[21], 0.4);
+    EXPECT_LE(obs[21], 0.6);
+    EXPECT_GE(obs[22], -0.25);
+    EXPECT_LE(obs[22], 0.25);
+    EXPECT_GE(obs[23], 0.25);
+    EXPECT_LE(obs[23], 0.5);
+    EXPECT_EQ(obs[24], 1.0);  // identity target orientation, wxyz
+    EXPECT_EQ(obs[25], 0.0);
+    EXPECT_EQ(obs[26], 0.0);
+    EXPECT_EQ(obs[27], 0.0);
+  }
+  // resets differ between envs
+  EXPECT_NE(envs.observations()(0, 18), envs.observations()(1, 18));
+  EXPECT_NE(envs.observations()(0, 23), envs.observations()(1, 23));
+  // the last raw action comes back in the observation
+  RowMatrix actions = RowMatrix::Constant(envs.num_envs(), 8, 0.25);
+  actions.col(7).setConstant(-3.0);
+  envs.Step(actions);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(envs.observations()(0, 28 + k), actions(0, k));
+  // no lift yet: only the reaching term and the small penalties, times dt
+  EXPECT_GT(envs.rewards()[0], 0.0);
+  EXPECT_LT(envs.rewards()[0], 0.02 * 1.0);
+}
+
+TEST(LiftCube, CubeOffTheTableTerminates) {
+  const TaskEntry& task = FindTask("lift_cube");
+  auto env = task.make(LoadTaskModel(task));
+  env->Seed(1);
+  env->Reset();
+  // place the cube beyond the table's far edge (x = 1.0); it falls
+  mjData* d = env->mutable_data();
+  d->qpos[kCubeQpos + 0] = 1.2;
+  mj_forward(env->model(), d);
+  const double zero[8] = {};
+  bool terminated = false;
+  int steps = 0;
+  while (!terminated && steps < 50) {
+    const StepOutcome out = env->Step(zero);
+    ASSERT_FALSE(out.unstable);
+    terminated = out.terminated;
+    ++steps;
+  }
+  EXPECT_TRUE(terminated);
+  EXPECT_LT(env->data()->qpos[kCubeQpos + 2], -0.05);
+  // a 7 cm free fall takes about 0.12 s, 6 policy steps
+  EXPECT_LE(steps, 10);
+}
+
+TEST(LiftCube, ScriptedExpertSolvesIt) {
+  const long warnings_before = MujocoWarningCount();
+  const TaskEntry& task = FindTask("lift_cube");
+  EvalOptions options;
+  options.episodes = 100;
+  options.seed = 2024;
+  options.threads = 2;
+  const EvalResult r = Evaluate(task, LoadTaskModel(task), ScriptedPolicy(), options);
+  EXPECT_GE(r.success_rate, 0.9);
+  EXPECT_GE(r.success_any_rate, r.success_rate);
+  EXPECT_EQ(r.unstable_resets, 0);
+  EXPECT_EQ(MujocoWarningCount(), warnings_before);
+  // carrying the cube earns the lifting and tracking terms: far more than reaching alone
+  EXPECT_GT(r.mean_return, 0.02 * 250 * 15.0 * 0.5);
+}
+
+TEST(LiftCube, ZeroPolicyFails) {
+  const TaskEntry& task = FindTask("lift_cube");
+  EvalOptions options;
+  options.episodes = 50;
+  options.seed = 2024;
+  options.threads = 2;
+  const EvalResult r = Evaluate(task, LoadTaskModel(task), ZeroPolicy(), options);
+  EXPECT_EQ(r.success_rate, 0.0);
+  EXPECT_EQ(r.success_any_rate, 0.0);
+  EXPECT_EQ(r.unstable_resets, 0);
+}
+
+}  // namespace
+}  // namespace tdes
