@@ -2,7 +2,6 @@
 
 #include "tdes/core/error.h"
 #include "tdes/env/tasks/lift_cube.h"
-#include "tdes/env/tasks/open_drawer.h"
 #include "tdes/env/tasks/reach.h"
 
 namespace tdes {
@@ -11,7 +10,6 @@ const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
       {ReachSpec(), MakeReach},
       {LiftCubeSpec(), MakeLiftCube},
-      {OpenDrawerSpec(), MakeOpenDrawer},
   };
   return tasks;
 }
