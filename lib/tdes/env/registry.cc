@@ -2,6 +2,7 @@
 
 #include "tdes/core/error.h"
 #include "tdes/env/tasks/lift_cube.h"
+#include "tdes/env/tasks/open_drawer.h"
 #include "tdes/env/tasks/reach.h"
 
 namespace tdes {
@@ -9,6 +10,7 @@ namespace tdes {
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
       {ReachSpec(), MakeReach},
+      {OpenDrawerSpec(), MakeOpenDrawer},
       {LiftCubeSpec(), MakeLiftCube},
   };
   return tasks;
