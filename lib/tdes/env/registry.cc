@@ -10,8 +10,8 @@ namespace tdes {
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
       {ReachSpec(), MakeReach},
-      {OpenDrawerSpec(), MakeOpenDrawer},
       {LiftCubeSpec(), MakeLiftCube},
+      {OpenDrawerSpec(), MakeOpenDrawer},
   };
   return tasks;
 }
