@@ -3,6 +3,7 @@
 #include "tdes/core/error.h"
 #include "tdes/env/tasks/lift_cube.h"
 #include "tdes/env/tasks/open_drawer.h"
+#include "tdes/env/tasks/peg_insert.h"
 #include "tdes/env/tasks/reach.h"
 
 namespace tdes {
@@ -12,6 +13,7 @@ const std::vector<TaskEntry>& Tasks() {
       {ReachSpec(), MakeReach},
       {LiftCubeSpec(), MakeLiftCube},
       {OpenDrawerSpec(), MakeOpenDrawer},
+      {PegInsertSpec(), MakePegInsert},
   };
   return tasks;
 }
