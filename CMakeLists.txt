@@ -43,13 +43,17 @@ if(NOT TDES_SOURCE_REVISION)
   set(TDES_SOURCE_REVISION "unknown")
 endif()
 
+# one generated file holds the revision, so a new commit recompiles only that file
+set(TDES_REVISION_SOURCE ${CMAKE_BINARY_DIR}/generated/source_revision.cc)
+file(CONFIGURE OUTPUT ${TDES_REVISION_SOURCE} CONTENT
+  "#include \"tdes/core/source_revision.h\"\nnamespace tdes {\nconst char* SourceRevision() { return \"${TDES_SOURCE_REVISION}\"; }\n}  // namespace tdes\n")
+
 file(GLOB_RECURSE TDES_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/*.cc)
-add_library(tdes STATIC ${TDES_LIB_SOURCES})
+add_library(tdes STATIC ${TDES_LIB_SOURCES} ${TDES_REVISION_SOURCE})
 add_library(tdes::tdes ALIAS tdes)
 target_include_directories(tdes PUBLIC ${CMAKE_SOURCE_DIR}/lib)
 target_compile_definitions(tdes PUBLIC
-  TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets"
-  TDES_SOURCE_REVISION="${TDES_SOURCE_REVISION}")
+  TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_link_libraries(tdes PUBLIC
   Eigen3::Eigen mujoco::mujoco yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
   CLI11::CLI11 OpenMP::OpenMP_CXX)

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tdes/core/rng.h"
+#include "tdes/core/source_revision.h"
 
 namespace tdes {
 
