@@ -1,0 +1,79 @@
+#include "tdes/es/policy_fitness.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "tdes/core/error.h"
+#include "tdes/core/rng.h"
+#include "tdes/env/registry.h"
+#include "tdes/es/refiner.h"
+
+namespace tdes {
+namespace {
+
+Policy SmallReachPolicy(std::uint64_t seed) {
+  const TaskSpec& spec = FindTask("reach").spec;
+  Policy p(spec.obs_dim, spec.action_dim, {16}, Activation::kElu, 1.0, false, 10.0);
+  Rng rng(seed);
+  p.actor().Init(rng);
+  return p;
+}
+
+struct ReachFixture {
+  const TaskEntry& task = FindTask("reach");
+  SharedModel model = LoadTaskModel(task);
+};
+
+std::vector<double> Params(const Policy& p) {
+  return {p.parameters().data(), p.parameters().data() + p.num_parameters()};
+}
+
+TEST(PolicyFitness, IdenticalForAnyThreadCountAndCountsEverySteps) {
+  ReachFixture f;
+  const Policy policy = SmallReachPolicy(1);
+  const std::vector<double> theta = Params(policy);
+  const NoiseGenerator noise(4, PerturbationLaw(LawKind::kTriangular));
+  const Population pop{&noise, 2, theta, 0.05, 3};
+  std::vector<std::vector<double>> fit;
+  for (int threads : {1, 2}) {
+    PolicyFitness fitness(f.task, f.model, policy,
+                          {.episodes_per_candidate = 2, .action_std = 0.01, .gamma = 0.99,
+                           .seed = 9, .threads = threads});
+    std::vector<double> out(6);
+    const std::int64_t steps = fitness.Evaluate(pop, 0, 6, out);
+    EXPECT_EQ(steps, fitness.MaxSteps(6));  // reach has no early termination
+    EXPECT_EQ(steps, 6 * 2 * f.task.spec.episode_steps);
+    fit.push_back(out);
+    // a sub-range gives the same values as the whole population (rank shares)
+    std::vector<double> part(2);
+    fitness.Evaluate(pop, 2, 4, part);
+    EXPECT_EQ(part[0], out[2]);
+    EXPECT_EQ(part[1], out[3]);
+  }
+  EXPECT_EQ(fit[0], fit[1]);
+  // the perturbation matters: the candidates do not all tie
+  EXPECT_NE(fit[0][0], fit[0][1]);
+}
+
+TEST(PolicyFitness, CommonRandomNumbersWithinAGenerationOnly) {
+  ReachFixture f;
+  const Policy policy = SmallReachPolicy(2);
+  const std::vector<double> theta = Params(policy);
+  PolicyFitness fitness(f.task, f.model, policy, {.seed = 3, .threads = 2});
+  // the same parameters in the same generation score the same; another generation differs
+  EXPECT_EQ(fitness.EvaluateParameters(theta, 5), fitness.EvaluateParameters(theta, 5));
+  EXPECT_NE(fitness.EvaluateParameters(theta, 5), fitness.EvaluateParameters(theta, 6));
+}
+
+TEST(PolicyFitness, RejectsAPolicyOfAnotherShape) {
+  ReachFixture f;
+  Policy wrong(5, 7, {4}, Activation::kElu, 1.0, false, 10.0);
+  EXPECT_THROW(PolicyFitness(f.task, f.model, wrong, {}), UsageError);
+  EXPECT_THROW(PolicyFitness(f.task, f.model, SmallReachPolicy(1), {.episodes_per_candidate = 0}),
+               UsageError);
+}
+
+}  // namespace
+}  // namespace tdes
