@@ -7,6 +7,8 @@
 // is mean_i (V_i - R_i)^2. The KL reported is the analytic KL(pi_old || pi) per sample, meaned.
 #pragma once
 
+#include <vector>
+
 #include "tdes/core/linalg.h"
 #include "tdes/nn/actor_critic.h"
 
@@ -20,6 +22,7 @@ struct PpoBatch {
 };
 
 struct PpoLossOptions {
+  int threads = 1;  // OpenMP threads over fixed row chunks (results do not depend on it)
   double clip = 0.2;
   double value_coef = 1.0;
   double entropy_coef = 0.0;
@@ -35,10 +38,18 @@ struct PpoLossStats {
   double clip_fraction = 0.0;
 };
 
-struct PpoLossBuffers {
+// per-chunk state: the minibatch is cut into chunks of kPpoChunkRows rows whose gradients are
+// summed in chunk order, so the result is the same for every thread count
+inline constexpr int kPpoChunkRows = 256;
+struct PpoChunkBuffers {
   MlpBuffers actor, critic;
-  RowMatrix d_mean, d_value;
-  Vector log_prob, kl;
+  RowMatrix obs, mean_view, d_mean, d_value;
+  Vector log_prob, kl, grad;
+  double surrogate = 0.0, value_loss = 0.0, kl_sum = 0.0;
+  long clipped = 0;
+};
+struct PpoLossBuffers {
+  std::vector<PpoChunkBuffers> chunks;
 };
 
 // Sets grad (resized to num_trainable) to dLoss/dparams, laid out as ActorCritic's flat vector.

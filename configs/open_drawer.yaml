@@ -1,0 +1,49 @@
+# open_drawer: paper Table 1 (lr 5e-4, 96 steps per env per update) and the rsl_rl
+# CabinetPPORunnerCfg (entropy 1e-3, adaptive KL 0.02, 5 epochs x 4 minibatches); 128 envs for
+# a 2-core CPU. Handoff: the paper's 67:33 split, or 50% rolling success.
+task: open_drawer
+seed: 0
+threads: 0
+env:
+  num_envs: 128
+budget:
+  total_env_steps: 20000000
+  handoff:
+    enabled: true
+    success_rate: 0.5
+    window: 200
+    plateau_iterations: 0
+    max_fraction: 0.67
+ppo:
+  steps_per_env: 96
+  learning_rate: 5.0e-4
+  schedule: adaptive
+  desired_kl: 0.02
+  gamma: 0.99
+  lam: 0.95
+  clip: 0.2
+  value_clip: true
+  entropy_coef: 1.0e-3
+  value_coef: 1.0
+  epochs: 5
+  minibatches: 4
+  max_grad_norm: 1.0
+  init_std: 1.0
+  normalize_observations: true
+  actor:  {hidden: [256, 128, 64], activation: elu}
+  critic: {hidden: [256, 128, 64], activation: elu}
+  checkpoint_every: 25
+es:
+  method: tdes
+  sigma: 0.025
+  sigma_decay: 0.99
+  sigma_min: 1.0e-3
+  learning_rate: 0.01
+  optimizer: sgd
+  pairs: 32
+  episodes_per_candidate: 1
+  action_std: 0.01
+  eval_every: 5
+eval:
+  episodes: 200
+  seed: 1000000

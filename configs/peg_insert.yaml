@@ -1,0 +1,49 @@
+# peg_insert: paper Table 1 (lr 1e-3, 24 steps per env per update); rsl_rl-style PPO with an MLP
+# (the Factory agent's LSTM is not reproduced), 128 envs for a 2-core CPU. Handoff: the paper's
+# 67:33 split, or 50% rolling success.
+task: peg_insert
+seed: 0
+threads: 0
+env:
+  num_envs: 128
+budget:
+  total_env_steps: 10000000
+  handoff:
+    enabled: true
+    success_rate: 0.5
+    window: 200
+    plateau_iterations: 0
+    max_fraction: 0.67
+ppo:
+  steps_per_env: 24
+  learning_rate: 1.0e-3
+  schedule: adaptive
+  desired_kl: 0.008
+  gamma: 0.99
+  lam: 0.95
+  clip: 0.2
+  value_clip: true
+  entropy_coef: 0.0
+  value_coef: 1.0
+  epochs: 5
+  minibatches: 4
+  max_grad_norm: 1.0
+  init_std: 1.0
+  normalize_observations: true
+  actor:  {hidden: [256, 128, 64], activation: elu}
+  critic: {hidden: [256, 128, 64], activation: elu}
+  checkpoint_every: 50
+es:
+  method: tdes
+  sigma: 0.03
+  sigma_decay: 0.99
+  sigma_min: 1.0e-3
+  learning_rate: 0.01
+  optimizer: sgd
+  pairs: 32
+  episodes_per_candidate: 1
+  action_std: 0.01
+  eval_every: 5
+eval:
+  episodes: 200
+  seed: 1000000

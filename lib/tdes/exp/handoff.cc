@@ -1,0 +1,106 @@
+#include "tdes/exp/handoff.h"
+
+#include <cmath>
+#include <limits>
+
+namespace tdes {
+
+std::string StopReasonName(StopReason r) {
+  switch (r) {
+    case StopReason::kNone:
+      return "none";
+    case StopReason::kSuccessRate:
+      return "success_rate";
+    case StopReason::kPlateau:
+      return "plateau";
+    case StopReason::kMaxFraction:
+      return "max_fraction";
+    case StopReason::kBudget:
+      return "budget";
+  }
+  return "none";
+}
+
+std::int64_t HandoffTracker::ppo_budget() const {
+  if (!budget_.handoff.enabled) return budget_.total_env_steps;
+  return static_cast<std::int64_t>(std::floor(budget_.handoff.max_fraction *
+                                              static_cast<double>(budget_.total_env_steps)));
+}
+
+void HandoffTracker::Observe(std::span<const EpisodeStat> episodes) {
+  const std::size_t window = static_cast<std::size_t>(budget_.handoff.window);
+  for (const EpisodeStat& e : episodes) {
+    success_.push_back(e.success);
+    return_.push_back(e.ret);
+    while (success_.size() > window) {
+      success_.pop_front();
+      return_.pop_front();
+    }
+  }
+  // plateau: iterations since the rolling return (over a full window) last set a new best
+  if (success_.size() < window) return;
+  const double r = rolling_return();
+  if (!has_best_ || r > best_return_) {
+    best_return_ = r;
+    has_best_ = true;
+    stale_ = 0;
+  } else {
+    ++stale_;
+  }
+}
+
+double HandoffTracker::rolling_success() const {
+  if (success_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0.0;
+  for (auto x : success_) s += x;
+  return s / static_cast<double>(success_.size());
+}
+
+double HandoffTracker::rolling_return() const {
+  if (return_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0.0;
+  for (double x : return_) s += x;
+  return s / static_cast<double>(return_.size());
+}
+
+StopReason HandoffTracker::Check(std::int64_t env_steps, std::int64_t next_batch) const {
+  const HandoffConfig& h = budget_.handoff;
+  if (h.enabled) {
+    const bool full = success_.size() >= static_cast<std::size_t>(h.window);
+    if (h.success_rate > 0.0 && full && rolling_success() >= h.success_rate) {
+      return StopReason::kSuccessRate;
+    }
+    if (h.plateau_iterations > 0 && has_best_ && stale_ >= h.plateau_iterations) {
+      return StopReason::kPlateau;
+    }
+    if (env_steps + next_batch > ppo_budget()) return StopReason::kMaxFraction;
+    return StopReason::kNone;
+  }
+  if (env_steps + next_batch > budget_.total_env_steps) return StopReason::kBudget;
+  return StopReason::kNone;
+}
+
+nlohmann::json HandoffTracker::ToJson() const {
+  return {{"success", std::vector<std::uint8_t>(success_.begin(), success_.end())},
+          {"return", ToBinary(std::vector<double>(return_.begin(), return_.end()))},
+          {"best_return", best_return_},
+          {"has_best", has_best_},
+          {"stale", stale_}};
+}
+
+void HandoffTracker::FromJson(const nlohmann::json& j) {
+  const auto s = j.at("success").get<std::vector<std::uint8_t>>();
+  const std::vector<double> r = FromBinary(j.at("return"), "state.handoff.return", static_cast<long>(s.size()));
+  success_.assign(s.begin(), s.end());
+  return_.assign(r.begin(), r.end());
+  best_return_ = j.at("best_return").get<double>();
+  has_best_ = j.at("has_best").get<bool>();
+  stale_ = j.at("stale").get<int>();
+  const std::size_t window = static_cast<std::size_t>(budget_.handoff.window);
+  while (success_.size() > window) {
+    success_.pop_front();
+    return_.pop_front();
+  }
+}
+
+}  // namespace tdes

@@ -1,0 +1,302 @@
+#include "tdes/exp/train.h"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "tdes/core/checkpoint.h"
+#include "tdes/core/error.h"
+#include "tdes/rl/ppo.h"
+
+namespace tdes {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::string FirstDifference(const json& a, const json& b, const std::string& path) {
+  if (a.is_object() && b.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const std::string sub = path.empty() ? it.key() : path + "." + it.key();
+      if (!b.contains(it.key())) return sub;
+      const std::string d = FirstDifference(it.value(), b[it.key()], sub);
+      if (!d.empty()) return d;
+    }
+    for (auto it = b.begin(); it != b.end(); ++it) {
+      if (!a.contains(it.key())) return path.empty() ? it.key() : path + "." + it.key();
+    }
+    return "";
+  }
+  return a == b ? "" : path;
+}
+
+json MetricsLine(const PpoIterationStats& s, const HandoffTracker& h, double wall) {
+  const double collect = s.collect_seconds + s.update_seconds;
+  return {{"iteration", s.iteration},
+          {"env_steps", s.env_steps},
+          {"episodes", s.episodes},
+          {"mean_return", s.mean_return},
+          {"success_rate", s.success_rate},
+          {"episode_length", s.mean_length},
+          {"rolling_success", h.rolling_success()},
+          {"policy_loss", s.policy_loss},
+          {"value_loss", s.value_loss},
+          {"entropy", s.entropy},
+          {"approx_kl", s.approx_kl},
+          {"clip_fraction", s.clip_fraction},
+          {"explained_variance", s.explained_variance},
+          {"learning_rate", s.learning_rate},
+          {"action_std", s.action_std},
+          {"grad_norm", s.grad_norm},
+          {"steps_per_second", 0.0},
+          {"collect_seconds", s.collect_seconds},
+          {"physics_seconds", s.physics_seconds},
+          {"inference_seconds", s.inference_seconds},
+          {"update_seconds", s.update_seconds},
+          {"iteration_seconds", collect},
+          {"unstable_resets", s.unstable_resets},
+          {"wall_seconds", wall}};
+}
+
+// keeps the lines of iterations <= last (a crashed run may have logged past its checkpoint);
+// returns the wall time of the last kept line
+double TruncateMetrics(const fs::path& file, std::int64_t last) {
+  std::ifstream in(file);
+  std::vector<std::string> keep;
+  double wall = 0.0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    json j;
+    try {
+      j = json::parse(line);
+    } catch (const json::exception&) {
+      break;  // a torn last line
+    }
+    if (!j.contains("iteration") || j["iteration"].get<std::int64_t>() > last) break;
+    if (j.contains("wall_seconds") && j["wall_seconds"].is_number()) wall = j["wall_seconds"].get<double>();
+    keep.push_back(line);
+  }
+  in.close();
+  std::string text;
+  for (const auto& l : keep) text += l + "\n";
+  WriteFileAtomic(file, text);
+  return wall;
+}
+
+std::string Fixed(double x, int digits) {
+  if (!std::isfinite(x)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, x);
+  return buf;
+}
+
+std::string Duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "-";
+  char buf[32];
+  const long t = static_cast<long>(s + 0.5);
+  std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+class LogFile {
+ public:
+  explicit LogFile(const fs::path& path) {
+    sink_ = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path.string());
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~LogFile() {
+    auto& sinks = spdlog::default_logger()->sinks();
+    std::erase(sinks, sink_);
+  }
+  LogFile(const LogFile&) = delete;
+  LogFile& operator=(const LogFile&) = delete;
+
+ private:
+  spdlog::sink_ptr sink_;
+};
+
+}  // namespace
+
+std::string ResumeIncompatibility(const Config& stored, const Config& requested) {
+  json a = ConfigToJson(stored), b = ConfigToJson(requested);
+  for (const char* free_key : {"budget", "threads", "es", "eval"}) {
+    a.erase(free_key);
+    b.erase(free_key);
+  }
+  return FirstDifference(a, b, "");
+}
+
+void CheckRunFolder(const fs::path& out, bool resume, bool force) {
+  if (resume && force) throw UsageError("--resume and --force exclude each other");
+  const bool exists = fs::exists(out);
+  if (resume) {
+    if (!fs::exists(out / "checkpoints" / "latest.ckpt")) {
+      throw UsageError("--resume: " + (out / "checkpoints" / "latest.ckpt").string() +
+                       " does not exist (nothing to resume)");
+    }
+    return;
+  }
+  if (exists && !fs::is_directory(out)) throw UsageError(out.string() + " exists and is not a folder");
+  if (exists && !fs::is_empty(out) && !force) {
+    throw UsageError("run folder " + out.string() +
+                     " already exists (use --resume to continue it or --force to overwrite it)");
+  }
+}
+
+TrainResult RunTraining(const TrainOptions& o) {
+  const Config& cfg = o.config;
+  CheckRunFolder(o.out, o.resume, o.force);
+  const fs::path ckpt_dir = o.out / "checkpoints";
+  const fs::path latest = ckpt_dir / "latest.ckpt";
+
+  // validate the budget before creating anything
+  HandoffTracker tracker(cfg.budget);
+  const std::int64_t batch = static_cast<std::int64_t>(cfg.env.num_envs) * cfg.ppo.steps_per_env;
+  if (tracker.ppo_budget() < batch) {
+    throw UsageError("budget.total_env_steps = " + std::to_string(cfg.budget.total_env_steps) +
+                     " leaves PPO " + std::to_string(tracker.ppo_budget()) +
+                     " env steps, less than one iteration (env.num_envs x ppo.steps_per_env = " +
+                     std::to_string(batch) + ")");
+  }
+  Checkpoint resume_from;
+  if (o.resume) {
+    resume_from = LoadCheckpoint(latest, cfg.task);
+    const Config stored = ConfigFromJson(resume_from.config, latest.string() + " (stored config)");
+    const std::string diff = ResumeIncompatibility(stored, cfg);
+    if (!diff.empty()) {
+      throw UsageError("--resume: the config differs from the run's in '" + diff +
+                       "' (only budget.*, threads, es.* and eval.* may change)");
+    }
+    if (stored.threads != cfg.threads) {
+      spdlog::warn("resuming with threads {} (the run used {}): results stay valid but are not "
+                   "bit-identical to an uninterrupted run", cfg.threads, stored.threads);
+    }
+  } else if (o.force && fs::exists(o.out)) {
+    fs::remove_all(o.out);
+  }
+  fs::create_directories(ckpt_dir);
+  LogFile log_file(o.out / "train.log");
+  WriteFileAtomic(o.out / "config.yaml", ConfigToYaml(cfg));
+
+  PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
+  double wall_offset = 0.0;
+  if (o.resume) {
+    trainer.Restore(resume_from);
+    if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
+    wall_offset = TruncateMetrics(o.out / "metrics.jsonl", trainer.iteration());
+    spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
+                 trainer.env_steps());
+  } else {
+    spdlog::info("training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env steps",
+                 cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
+                 tracker.ppo_budget(), cfg.budget.total_env_steps);
+  }
+
+  const auto save = [&](const fs::path& path) {
+    Checkpoint c;
+    trainer.WriteCheckpoint(c);
+    c.state["handoff"] = tracker.ToJson();
+    SaveCheckpoint(c, path);
+  };
+
+  std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
+  const auto start = Clock::now();
+  auto last_print = start;
+  const std::int64_t start_steps = trainer.env_steps();
+  TrainResult result;
+  StopReason reason = StopReason::kNone;
+  while ((reason = tracker.Check(trainer.env_steps(), batch)) == StopReason::kNone) {
+    const auto t_iter = Clock::now();
+    const PpoIterationStats s = trainer.Iterate();
+    tracker.Observe(trainer.last_episodes());
+    const double iter_seconds = std::chrono::duration<double>(Clock::now() - t_iter).count();
+    const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
+    json line = MetricsLine(s, tracker, wall);
+    line["steps_per_second"] = iter_seconds > 0.0 ? static_cast<double>(batch) / iter_seconds : 0.0;
+    line["iteration_seconds"] = iter_seconds;
+    metrics << line.dump() << "\n";
+    metrics.flush();
+
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    const double rate = elapsed > 0.0 ? static_cast<double>(trainer.env_steps() - start_steps) / elapsed : 0.0;
+    const double eta = rate > 0.0 ? static_cast<double>(tracker.ppo_budget() - trainer.env_steps()) / rate : NAN;
+    char msg[256];
+    std::snprintf(msg, sizeof(msg),
+                  "it %lld  steps %lld/%lld  %.0f steps/s  return %s  success %s (rolling %s)  "
+                  "lr %.2e  std %.3f  eta %s",
+                  static_cast<long long>(s.iteration), static_cast<long long>(s.env_steps),
+                  static_cast<long long>(tracker.ppo_budget()), rate, Fixed(s.mean_return, 3).c_str(),
+                  Fixed(s.success_rate, 2).c_str(), Fixed(tracker.rolling_success(), 2).c_str(),
+                  s.learning_rate, s.action_std, Duration(eta).c_str());
+    if (o.progress_line) {
+      std::fprintf(stdout, "\r%-150s", msg);
+      std::fflush(stdout);
+    } else if (std::chrono::duration<double>(Clock::now() - last_print).count() >= o.log_every_seconds ||
+               s.iteration == 1) {
+      spdlog::info("{}", msg);
+      last_print = Clock::now();
+    }
+
+    const bool due = cfg.ppo.checkpoint_every > 0 && s.iteration % cfg.ppo.checkpoint_every == 0;
+    const bool stop = o.stop_requested && o.stop_requested();
+    if (due || stop) save(latest);
+    if (stop) {
+      if (o.progress_line) std::fprintf(stdout, "\n");
+      spdlog::warn("interrupted after iteration {}: wrote {}", s.iteration, latest.string());
+      result.interrupted = true;
+      result.iterations = trainer.iteration();
+      result.ppo_env_steps = trainer.env_steps();
+      result.rolling_success = tracker.rolling_success();
+      result.checkpoint = latest;
+      return result;
+    }
+  }
+  if (o.progress_line) std::fprintf(stdout, "\n");
+
+  save(latest);
+  fs::copy_file(latest, ckpt_dir / "final.ckpt", fs::copy_options::overwrite_existing);
+  result.checkpoint = ckpt_dir / "final.ckpt";
+  if (IsHandoff(reason)) {
+    fs::copy_file(latest, ckpt_dir / "handoff.ckpt", fs::copy_options::overwrite_existing);
+    result.checkpoint = ckpt_dir / "handoff.ckpt";
+  }
+  result.reason = reason;
+  result.iterations = trainer.iteration();
+  result.ppo_env_steps = trainer.env_steps();
+  result.rolling_success = tracker.rolling_success();
+
+  const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
+  const json summary = {
+      {"task", cfg.task},
+      {"seed", cfg.seed},
+      {"method", "ppo"},
+      {"stop_reason", StopReasonName(reason)},
+      {"handoff", {{"enabled", cfg.budget.handoff.enabled},
+                   {"fired", IsHandoff(reason)},
+                   {"criterion", IsHandoff(reason) ? json(StopReasonName(reason)) : json(nullptr)}}},
+      {"iterations", result.iterations},
+      {"ppo_env_steps", result.ppo_env_steps},
+      {"ppo_budget_env_steps", tracker.ppo_budget()},
+      {"total_env_steps", cfg.budget.total_env_steps},
+      {"remaining_env_steps", cfg.budget.total_env_steps - result.ppo_env_steps},
+      {"rolling_success", result.rolling_success},
+      {"rolling_return", tracker.rolling_return()},
+      {"window_episodes", tracker.window_fill()},
+      {"wall_seconds", wall},
+      {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
+      {"source_revision", TDES_SOURCE_REVISION},
+  };
+  WriteFileAtomic(o.out / "summary.json", summary.dump(2) + "\n");
+  spdlog::info("PPO stopped ({}) after {} iterations, {} env steps, rolling success {}: {}",
+               StopReasonName(reason), result.iterations, result.ppo_env_steps,
+               Fixed(result.rolling_success, 3), result.checkpoint.string());
+  return result;
+}
+
+}  // namespace tdes

@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# tdes-train end to end: config errors exit 2 and create nothing, SIGINT/SIGTERM exit 130/143
+# after a checkpoint, --resume ends bit-identical to an uninterrupted run, an existing folder is
+# refused, and tdes-eval policy --checkpoint evaluates the result.
+set -euo pipefail
+BUILD=$1
+TRAIN=$BUILD/tdes-train
+EVAL=$BUILD/tdes-eval
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+cat > "$tmp/cfg.yaml" <<'YAML'
+task: reach
+seed: 4
+threads: 2
+env: {num_envs: 8}
+budget:
+  total_env_steps: 7680
+  handoff: {enabled: false}
+ppo:
+  epochs: 2
+  minibatches: 2
+  actor: {hidden: [16], activation: elu}
+  critic: {hidden: [16], activation: elu}
+  checkpoint_every: 7
+YAML
+
+# a bad key: exit 2, one line naming file, line and key, nothing created
+printf 'task: reach\nppo:\n  learning_rat: 1\n' > "$tmp/bad.yaml"
+set +e
+"$TRAIN" --config "$tmp/bad.yaml" --out "$tmp/bad" 2> "$tmp/err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "bad config exit $rc"
+grep -q "bad.yaml:3:3: ppo.learning_rat: unknown key" "$tmp/err" || fail "message: $(cat "$tmp/err")"
+[ ! -e "$tmp/bad" ] || fail "a failed validation created the run folder"
+set +e
+"$TRAIN" --config "$tmp/cfg.yaml" --set task=nope --out "$tmp/bad" 2> "$tmp/err"
+rc=$?
+"$TRAIN" --config "$tmp/missing.yaml" --out "$tmp/bad" 2>> "$tmp/err"
+rc2=$?
+set -e
+[ "$rc" -eq 2 ] && [ "$rc2" -eq 2 ] || fail "unknown task / missing file exit $rc $rc2"
+grep -q "unknown task 'nope'" "$tmp/err" || fail "unknown task message"
+grep -q "missing.yaml: cannot read config file" "$tmp/err" || fail "missing file message"
+
+"$TRAIN" --config "$tmp/cfg.yaml" --out "$tmp/a" --log-level warn > /dev/null
+
+# interrupt with SIGINT once a few iterations are logged
+interrupt() {  # folder signal expected_rc
+  "$TRAIN" --config "$tmp/cfg.yaml" --out "$1" --log-level warn > /dev/null 2>&1 &
+  local pid=$!
+  for _ in $(seq 1 600); do
+    [ -f "$1/metrics.jsonl" ] && [ "$(wc -l < "$1/metrics.jsonl")" -ge 2 ] && break
+    sleep 0.05
+  done
+  kill "-$2" "$pid"
+  set +e
+  wait "$pid"
+  local rc=$?
+  set -e
+  [ "$rc" -eq "$3" ] || fail "$2 gave exit $rc, expected $3"
+  [ -f "$1/checkpoints/latest.ckpt" ] || fail "no checkpoint after $2"
+}
+interrupt "$tmp/b" INT 130
+set +e
+"$TRAIN" --config "$tmp/cfg.yaml" --out "$tmp/b" 2> "$tmp/err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "reusing a run folder without --resume exit $rc"
+grep -q "already exists" "$tmp/err" || fail "reuse message: $(cat "$tmp/err")"
+"$TRAIN" --resume --out "$tmp/b" --log-level warn > /dev/null
+cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/b/checkpoints/final.ckpt" || fail "resumed run differs"
+
+interrupt "$tmp/c" TERM 143
+"$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c" --log-level warn > /dev/null
+cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/c/checkpoints/final.ckpt" || fail "SIGTERM-resumed run differs"
+[ "$(wc -l < "$tmp/c/metrics.jsonl")" -eq 40 ] || fail "metrics lines $(wc -l < "$tmp/c/metrics.jsonl")"
+
+"$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --episodes 4 --threads 2 --json "$tmp/e.json" > /dev/null
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['task']=='reach' and j['episodes']==4 and j['policy']=='checkpoint', j" "$tmp/e.json"
+"$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --stochastic --episodes 2 --threads 2 > /dev/null
+head -c 100 "$tmp/a/checkpoints/final.ckpt" > "$tmp/torn.ckpt"
+set +e
+"$EVAL" policy --checkpoint "$tmp/torn.ckpt" --episodes 2 2> "$tmp/err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "torn checkpoint exit $rc"
+grep -q "truncated or corrupt" "$tmp/err" || fail "torn message: $(cat "$tmp/err")"
+echo "ok"

@@ -1,0 +1,165 @@
+#include "tdes/core/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <unistd.h>
+
+#include "tdes/core/error.h"
+
+namespace tdes {
+namespace {
+
+namespace fs = std::filesystem;
+
+Checkpoint Sample() {
+  Checkpoint c;
+  c.task = "reach";
+  c.obs_dim = 3;
+  c.action_dim = 2;
+  c.observation_terms = {{"a", 1}, {"b", 2}};
+  c.action_terms = {{"u", 2}};
+  c.actor = {{3, 4, 2}, "elu", std::vector<double>(3 * 4 + 4 + 4 * 2 + 2, 0.25)};
+  c.actor.params[1] = 1.0 / 3.0;
+  c.critic = {{3, 2, 1}, "tanh", std::vector<double>(3 * 2 + 2 + 2 + 1, -0.5)};
+  c.log_std = {-0.1, 0.2};
+  c.normalizer = {true, false, 5.0, 12.0, {1, 2, 3}, {0.5, 1, 2}};
+  c.optimizer.kind = "adam";
+  c.optimizer.steps = 7;
+  c.optimizer.m = {1, 2, 3};
+  c.optimizer.v = {4, 5, 6};
+  c.schedule.learning_rate = 3e-4;
+  c.schedule.iteration = 11;
+  c.env_steps.ppo = 1234;
+  Rng rng(5);
+  rng.Normal();
+  c.rngs["ppo_actions"] = rng.Save();
+  c.config = {{"task", "reach"}};
+  c.lineage = {"fnv1a64:0123", "tdes", "es"};
+  c.state["x"] = ToBinary(std::vector<double>{1.5, -2.5});
+  return c;
+}
+
+fs::path TempPath(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("tdes_ckpt_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string LoadError(const fs::path& p, const std::string& task = "") {
+  try {
+    LoadCheckpoint(p, task);
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Checkpoint, RoundTripsEveryField) {
+  const Checkpoint c = Sample();
+  const fs::path p = TempPath("rt.ckpt");
+  SaveCheckpoint(c, p);
+  EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
+  const Checkpoint d = LoadCheckpoint(p, "reach");
+  EXPECT_EQ(d.actor.params, c.actor.params);
+  EXPECT_EQ(d.critic.sizes, c.critic.sizes);
+  EXPECT_EQ(d.log_std, c.log_std);
+  EXPECT_EQ(d.normalizer.mean, c.normalizer.mean);
+  EXPECT_EQ(d.normalizer.count, 12.0);
+  EXPECT_EQ(d.optimizer.v, c.optimizer.v);
+  EXPECT_EQ(d.optimizer.steps, 7);
+  EXPECT_EQ(d.schedule.iteration, 11);
+  EXPECT_EQ(d.env_steps.ppo, 1234);
+  EXPECT_EQ(d.rngs.at("ppo_actions").s, c.rngs.at("ppo_actions").s);
+  EXPECT_EQ(d.rngs.at("ppo_actions").spare, c.rngs.at("ppo_actions").spare);
+  EXPECT_EQ(d.lineage.parent_hash, "fnv1a64:0123");
+  EXPECT_EQ(d.observation_terms, c.observation_terms);
+  EXPECT_EQ(FromBinary(d.state["x"], "x"), (std::vector<double>{1.5, -2.5}));
+  // same content, same bytes
+  const fs::path q = TempPath("rt2.ckpt");
+  SaveCheckpoint(d, q);
+  EXPECT_EQ(Bytes(p), Bytes(q));
+  EXPECT_EQ(FileHash(p), FileHash(q));
+}
+
+TEST(Checkpoint, ArraysAreLittleEndianFloat64ByteStrings) {
+  const nlohmann::json j = ToBinary(std::vector<double>{1.0});
+  ASSERT_TRUE(j.is_binary());
+  const auto& b = j.get_binary();
+  ASSERT_EQ(b.size(), 8u);
+  EXPECT_EQ(b[7], 0x3f);  // 1.0 = 0x3ff0000000000000
+  EXPECT_EQ(b[6], 0xf0);
+  EXPECT_EQ(b[0], 0x00);
+}
+
+TEST(Checkpoint, BadFilesFailWithClearMessages) {
+  const fs::path p = TempPath("good.ckpt");
+  SaveCheckpoint(Sample(), p);
+  const std::string bytes = Bytes(p);
+
+  const fs::path truncated = TempPath("truncated.ckpt");
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  EXPECT_NE(LoadError(truncated).find("truncated or corrupt CBOR"), std::string::npos);
+
+  // flip one bit inside an array: still valid CBOR, caught by the checksum
+  const fs::path flipped = TempPath("flipped.ckpt");
+  std::string f = bytes;
+  const std::string third("\x55\x55\x55\x55\x55\x55\xd5\x3f", 8);  // 1/3, actor.params[1]
+  const auto at = f.find(third);
+  ASSERT_NE(at, std::string::npos);
+  f[at] ^= 0x01;
+  std::ofstream(flipped, std::ios::binary) << f;
+  EXPECT_NE(LoadError(flipped).find("checksum mismatch"), std::string::npos) << LoadError(flipped);
+
+  EXPECT_NE(LoadError(p, "lift_cube").find("checkpoint is for task 'reach', expected 'lift_cube'"),
+            std::string::npos);
+  EXPECT_NE(LoadError(TempPath("missing.ckpt")).find("cannot open checkpoint"), std::string::npos);
+
+  nlohmann::json j = CheckpointToJson(Sample());
+  j["version"] = 99;
+  EXPECT_THROW(CheckpointFromJson(j, "v99"), UsageError);
+  try {
+    CheckpointFromJson(j, "v99");
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "v99: checkpoint version 99 is not supported (this build reads version 1)");
+  }
+  j = CheckpointToJson(Sample());
+  j["format"] = "something";
+  EXPECT_THROW(CheckpointFromJson(j, "fmt"), UsageError);
+}
+
+TEST(Checkpoint, DimensionAndFinitenessChecks) {
+  Checkpoint c = Sample();
+  c.actor.params.pop_back();
+  try {
+    CheckpointFromJson(CheckpointToJson(c), "dims");
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("actor.params' holds 25 values, expected 26"), std::string::npos)
+        << e.what();
+  }
+  c = Sample();
+  c.log_std[1] = std::nan("");
+  try {
+    CheckpointFromJson(CheckpointToJson(c), "nan");
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("'log_std' holds a non-finite value"), std::string::npos) << e.what();
+  }
+  c = Sample();
+  c.actor.sizes = {3, 4, 5};
+  c.actor.params.assign(3 * 4 + 4 + 4 * 5 + 5, 0.0);
+  EXPECT_THROW(CheckpointFromJson(CheckpointToJson(c), "shape"), UsageError);
+}
+
+}  // namespace
+}  // namespace tdes

@@ -1,0 +1,138 @@
+#include "tdes/core/config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tdes/core/error.h"
+
+namespace tdes {
+namespace {
+
+std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  try {
+    ParseConfig(yaml, "test.yaml", sets);
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsComeFromCodeAndFileOverrides) {
+  const Config c = ParseConfig("task: reach\nppo:\n  learning_rate: 3.0e-4\n  actor: {hidden: [32, 16]}\n",
+                               "test.yaml");
+  EXPECT_EQ(c.task, "reach");
+  EXPECT_EQ(c.ppo.learning_rate, 3.0e-4);
+  EXPECT_EQ(c.ppo.actor.hidden, (std::vector<int>{32, 16}));
+  EXPECT_EQ(c.ppo.actor.activation, "elu");
+  EXPECT_EQ(c.ppo.critic.hidden, (std::vector<int>{256, 128, 64}));
+  EXPECT_EQ(c.env.num_envs, 512);
+  EXPECT_EQ(c.budget.handoff.max_fraction, 0.83);
+  EXPECT_EQ(c.es.method, "tdes");
+  EXPECT_EQ(c.eval.seed, 1000000u);
+}
+
+TEST(Config, ErrorsNameFileLineAndKeyPath) {
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  learning_rat: 1\n"),
+            "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
+            "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, value_coef, epochs, "
+            "minibatches, max_grad_norm, init_std, normalize_observations, obs_clip, actor, critic, "
+            "checkpoint_every)");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
+            "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  gamma: 1.5\n"),
+            "test.yaml:3:10: ppo.gamma: expected a number in [0, 1], got 1.5");
+  EXPECT_EQ(ErrorOf("task: reach\nes:\n  sigma: -0.1\n"),
+            "test.yaml:3:10: es.sigma: expected a number > 0, got -0.1");
+  EXPECT_NE(ErrorOf("task: nope\n").find("test.yaml:1:7: task: unknown task 'nope' (valid: reach"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("seed: 1\n").find("task: missing required key"), std::string::npos);
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  value_clip: 3\n"),
+            "test.yaml:3:15: ppo.value_clip: expected true or false, got '3'");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  actor: {hidden: [8, 0]}\n"),
+            "test.yaml:3:23: ppo.actor.hidden[1]: expected an integer in [1, 65536], got 0");
+  EXPECT_EQ(ErrorOf("task: reach\nppo: 5\n"), "test.yaml:2:6: ppo: expected a map, got '5'");
+  EXPECT_NE(ErrorOf("task: reach\nppo: [\n").find("test.yaml:"), std::string::npos);
+}
+
+TEST(Config, EsRules) {
+  EXPECT_NE(ErrorOf("task: reach\nes: {sigma_decay: 0}\n").find("es.sigma_decay: expected a number in (0, 1]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {sigma: 0.01, sigma_min: 0.02}\n").find("es.sigma_min: expected at most es.sigma"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {pairs: 0}\n").find("es.pairs"), std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {method: cauchy}\n").find("expected one of tdes, gaussian"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {optimizer: rmsprop}\n").find("expected one of sgd, adam"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {beta: 0}\n").find("es.beta"), std::string::npos);
+  for (const auto& m : kEsMethods) {
+    EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;
+  }
+}
+
+TEST(Config, MinibatchesCannotExceedTheBatch) {
+  EXPECT_NE(ErrorOf("task: reach\nenv: {num_envs: 2}\nppo: {steps_per_env: 3, minibatches: 7}\n")
+                .find("ppo.minibatches: expected at most env.num_envs x ppo.steps_per_env = 6"),
+            std::string::npos);
+}
+
+TEST(Config, SetOverridesAndNamesTheOverrideInErrors) {
+  const Config c = ParseConfig("task: reach\n", "test.yaml",
+                               {"ppo.learning_rate=0.002", "budget.handoff.enabled=false",
+                                "ppo.actor.hidden=[4, 4]", "seed=9"});
+  EXPECT_EQ(c.ppo.learning_rate, 0.002);
+  EXPECT_FALSE(c.budget.handoff.enabled);
+  EXPECT_EQ(c.ppo.actor.hidden, (std::vector<int>{4, 4}));
+  EXPECT_EQ(c.seed, 9u);
+  EXPECT_EQ(ErrorOf("task: reach\n", {"ppo.clip=-1"}),
+            "--set ppo.clip=-1: ppo.clip: expected a number > 0, got -1");
+  EXPECT_NE(ErrorOf("task: reach\n", {"ppo.nope=1"}).find("--set ppo.nope=1: ppo.nope: unknown key"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\n", {"novalue"}).find("expected key.path=value"), std::string::npos);
+}
+
+TEST(Config, ResolvedYamlAndJsonRoundTripExactly) {
+  Config c = ParseConfig("task: reach\n", "t.yaml");
+  c.ppo.learning_rate = 0.1 + 0.2;  // not a short decimal
+  c.es.sigma = 1.0 / 3.0;
+  c.budget.total_env_steps = 123456789;
+  c.ppo.critic.activation = "tanh";
+  const Config y = ParseConfig(ConfigToYaml(c), "resolved.yaml");
+  const Config j = ConfigFromJson(ConfigToJson(c), "json");
+  EXPECT_EQ(ConfigToJson(y), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(j), ConfigToJson(c));
+  EXPECT_EQ(y.ppo.learning_rate, 0.1 + 0.2);
+  EXPECT_EQ(OverrideConfig(c, {"ppo.epochs=2"}).ppo.epochs, 2);
+}
+
+TEST(Config, UnreadableFileIsAUsageError) {
+  try {
+    LoadConfig("/nonexistent/dir/cfg.yaml");
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/cfg.yaml: cannot read config file");
+  }
+}
+
+TEST(Config, ShippedConfigsLoad) {
+  const std::filesystem::path dir = std::filesystem::path(TDES_SOURCE_DIR) / "configs";
+  int loaded = 0;
+  for (const auto& sub : {dir, dir / "smoke"}) {
+    for (const auto& entry : std::filesystem::directory_iterator(sub)) {
+      if (entry.path().extension() != ".yaml") continue;
+      try {
+        LoadConfig(entry.path());
+        ++loaded;
+      } catch (const UsageError& e) {
+        // a task that is not registered yet is the only acceptable failure
+        EXPECT_NE(std::string(e.what()).find("unknown task"), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_GE(loaded, 2);
+}
+
+}  // namespace
+}  // namespace tdes

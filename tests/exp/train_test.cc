@@ -1,0 +1,215 @@
+#include "tdes/exp/train.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+
+#include "tdes/core/checkpoint.h"
+#include "tdes/core/error.h"
+
+namespace tdes {
+namespace {
+
+namespace fs = std::filesystem;
+
+Config Tiny(std::int64_t total = 8 * 24 * 6) {
+  Config c = ParseConfig("task: reach\n", "test");
+  c.threads = 2;
+  c.env.num_envs = 8;
+  c.budget.total_env_steps = total;
+  c.budget.handoff.enabled = false;
+  c.ppo.epochs = 2;
+  c.ppo.minibatches = 2;
+  c.ppo.actor.hidden = {16};
+  c.ppo.critic.hidden = {16};
+  c.ppo.checkpoint_every = 2;
+  c.seed = 5;
+  return c;
+}
+
+fs::path Fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("tdes_train_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  return p;
+}
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::vector<nlohmann::json> Metrics(const fs::path& run) {
+  std::ifstream in(run / "metrics.jsonl");
+  std::vector<nlohmann::json> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
+  return lines;
+}
+
+TrainResult Train(const Config& c, const fs::path& out, bool resume = false, int stop_after = -1) {
+  TrainOptions o;
+  o.config = c;
+  o.out = out;
+  o.resume = resume;
+  o.log_every_seconds = 1e9;
+  if (stop_after > 0) {
+    o.stop_requested = [count = 0, stop_after]() mutable { return ++count >= stop_after; };
+  }
+  return RunTraining(o);
+}
+
+TEST(RunTraining, WritesTheRunFolder) {
+  const fs::path out = Fresh("folder");
+  const TrainResult r = Train(Tiny(), out);
+  EXPECT_EQ(r.reason, StopReason::kBudget);
+  EXPECT_EQ(r.iterations, 6);
+  EXPECT_EQ(r.ppo_env_steps, 8 * 24 * 6);
+  for (const char* f : {"config.yaml", "metrics.jsonl", "summary.json", "train.log",
+                        "checkpoints/latest.ckpt", "checkpoints/final.ckpt"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(out / "checkpoints/handoff.ckpt"));
+  const auto lines = Metrics(out);
+  ASSERT_EQ(lines.size(), 6u);
+  for (const char* key : {"iteration", "env_steps", "mean_return", "success_rate", "episode_length",
+                          "policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction",
+                          "explained_variance", "learning_rate", "action_std", "steps_per_second",
+                          "wall_seconds"}) {
+    EXPECT_TRUE(lines.back().contains(key)) << key;
+  }
+  EXPECT_EQ(lines.back()["env_steps"], 8 * 24 * 6);
+  std::ifstream s(out / "summary.json");
+  const auto summary = nlohmann::json::parse(s);
+  EXPECT_EQ(summary["stop_reason"], "budget");
+  EXPECT_EQ(summary["handoff"]["fired"], false);
+  EXPECT_EQ(summary["ppo_env_steps"], 8 * 24 * 6);
+  // the resolved config reloads to the same values
+  EXPECT_EQ(ConfigToJson(LoadConfig(out / "config.yaml")), ConfigToJson(Tiny()));
+  const Checkpoint c = LoadCheckpoint(out / "checkpoints/final.ckpt", "reach");
+  EXPECT_EQ(c.schedule.iteration, 6);
+  EXPECT_EQ(c.lineage.method, "ppo");
+  EXPECT_EQ(c.config, ConfigToJson(Tiny()));
+}
+
+TEST(RunTraining, ExistingFolderNeedsResumeOrForce) {
+  const fs::path out = Fresh("exists");
+  fs::create_directories(out);
+  std::ofstream(out / "something") << "x";
+  EXPECT_THROW(Train(Tiny(), out), UsageError);
+  EXPECT_THROW(Train(Tiny(), out, /*resume=*/true), UsageError);  // nothing to resume
+  TrainOptions o;
+  o.config = Tiny();
+  o.out = out;
+  o.force = true;
+  o.log_every_seconds = 1e9;
+  RunTraining(o);
+  EXPECT_FALSE(fs::exists(out / "something"));
+}
+
+TEST(RunTraining, BudgetBelowOneIterationIsAUsageError) {
+  EXPECT_THROW(Train(Tiny(100), Fresh("small")), UsageError);
+  EXPECT_FALSE(fs::exists(Fresh("small")));
+}
+
+TEST(RunTraining, InterruptedAndResumedEqualsUninterrupted) {
+  const fs::path a = Fresh("straight"), b = Fresh("interrupted");
+  Train(Tiny(), a);
+  // stop after iteration 3 (between checkpoints), then resume to the end
+  const TrainResult stopped = Train(Tiny(), b, false, 3);
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_EQ(stopped.iterations, 3);
+  const TrainResult resumed = Train(Tiny(), b, /*resume=*/true);
+  EXPECT_EQ(resumed.iterations, 6);
+  EXPECT_EQ(Bytes(a / "checkpoints/final.ckpt"), Bytes(b / "checkpoints/final.ckpt"));
+  const auto la = Metrics(a), lb = Metrics(b);
+  ASSERT_EQ(la.size(), lb.size());
+  for (std::size_t i = 0; i < la.size(); ++i) {
+    EXPECT_EQ(la[i]["mean_return"], lb[i]["mean_return"]) << i;
+    EXPECT_EQ(la[i]["policy_loss"], lb[i]["policy_loss"]) << i;
+  }
+}
+
+TEST(RunTraining, SameSeedGivesIdenticalCheckpoints) {
+  const fs::path a = Fresh("same_a"), b = Fresh("same_b");
+  Train(Tiny(), a);
+  Train(Tiny(), b);
+  EXPECT_EQ(Bytes(a / "checkpoints/final.ckpt"), Bytes(b / "checkpoints/final.ckpt"));
+}
+
+TEST(RunTraining, ResumeWithALargerBudgetContinues) {
+  const fs::path out = Fresh("extend");
+  Train(Tiny(), out);
+  Config more = Tiny(8 * 24 * 8);
+  const TrainResult r = Train(more, out, /*resume=*/true);
+  EXPECT_EQ(r.iterations, 8);
+  EXPECT_EQ(Metrics(out).size(), 8u);
+  Config changed = Tiny(8 * 24 * 10);
+  changed.ppo.clip = 0.3;
+  try {
+    Train(changed, out, true);
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("'ppo.clip'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RunTraining, MaxFractionHandoffWritesHandoffCheckpoint) {
+  Config c = Tiny(8 * 24 * 10);
+  c.budget.handoff.enabled = true;
+  c.budget.handoff.success_rate = 0.0;
+  c.budget.handoff.max_fraction = 0.5;  // 960 steps = 5 iterations
+  const fs::path out = Fresh("handoff");
+  const TrainResult r = Train(c, out);
+  EXPECT_EQ(r.reason, StopReason::kMaxFraction);
+  EXPECT_EQ(r.ppo_env_steps, 8 * 24 * 5);
+  EXPECT_TRUE(fs::exists(out / "checkpoints/handoff.ckpt"));
+  std::ifstream s(out / "summary.json");
+  const auto summary = nlohmann::json::parse(s);
+  EXPECT_EQ(summary["handoff"]["criterion"], "max_fraction");
+  EXPECT_EQ(summary["remaining_env_steps"], 8 * 24 * 5);
+}
+
+TEST(HandoffTracker, SuccessWindowAndPlateau) {
+  BudgetConfig b;
+  b.total_env_steps = 1000;
+  b.handoff.window = 4;
+  b.handoff.success_rate = 0.75;
+  b.handoff.plateau_iterations = 2;
+  b.handoff.max_fraction = 0.5;
+  HandoffTracker h(b);
+  EXPECT_EQ(h.ppo_budget(), 500);
+  EXPECT_EQ(h.Check(0, 100), StopReason::kNone);
+  EXPECT_EQ(h.Check(450, 100), StopReason::kMaxFraction);
+  const auto ep = [](bool s, double r) { return EpisodeStat{r, 10, s, s, false}; };
+  std::vector<EpisodeStat> it1 = {ep(true, 1), ep(true, 1), ep(false, 1)};
+  h.Observe(it1);
+  EXPECT_EQ(h.Check(0, 100), StopReason::kNone);  // window not full
+  std::vector<EpisodeStat> it2 = {ep(true, 2)};
+  h.Observe(it2);  // window: 1 1 0 1 -> 0.75
+  EXPECT_EQ(h.rolling_success(), 0.75);
+  EXPECT_EQ(h.Check(0, 100), StopReason::kSuccessRate);
+
+  b.handoff.success_rate = 0.0;
+  HandoffTracker p(b);
+  std::vector<EpisodeStat> four = {ep(false, 1), ep(false, 1), ep(false, 1), ep(false, 1)};
+  p.Observe(four);  // best 1
+  p.Observe({});    // no new best: stale 1
+  EXPECT_EQ(p.Check(0, 100), StopReason::kNone);
+  p.Observe({});  // stale 2
+  EXPECT_EQ(p.Check(0, 100), StopReason::kPlateau);
+  HandoffTracker q(b);
+  q.FromJson(p.ToJson());
+  EXPECT_EQ(q.Check(0, 100), StopReason::kPlateau);
+
+  b.handoff.enabled = false;
+  HandoffTracker off(b);
+  EXPECT_EQ(off.ppo_budget(), 1000);
+  EXPECT_EQ(off.Check(900, 100), StopReason::kNone);
+  EXPECT_EQ(off.Check(901, 100), StopReason::kBudget);
+}
+
+}  // namespace
+}  // namespace tdes

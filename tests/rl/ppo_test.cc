@@ -1,0 +1,127 @@
+#include "tdes/rl/ppo.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tdes/core/config.h"
+#include "tdes/core/error.h"
+
+namespace tdes {
+namespace {
+
+Config SmallReach(int num_envs = 8) {
+  Config c = ParseConfig("task: reach\n", "test");
+  c.env.num_envs = num_envs;
+  c.ppo.steps_per_env = 24;
+  c.ppo.epochs = 2;
+  c.ppo.minibatches = 2;
+  c.ppo.learning_rate = 1e-3;
+  c.ppo.init_std = 0.5;
+  c.ppo.actor.hidden = {32, 32};
+  c.ppo.critic.hidden = {32, 32};
+  c.seed = 3;
+  return c;
+}
+
+Vector Trainable(const PpoTrainer& t) {
+  Vector v;
+  t.net().GatherTrainable(v);
+  return v;
+}
+
+TEST(PpoTrainer, SameSeedIsBitIdenticalAndSeedsDiffer) {
+  PpoTrainer a(SmallReach(), 2, 0), b(SmallReach(), 2, 0);
+  Config other = SmallReach();
+  other.seed = 4;
+  PpoTrainer c(other, 2, 0);
+  for (int k = 0; k < 3; ++k) {
+    a.Iterate();
+    b.Iterate();
+    c.Iterate();
+  }
+  EXPECT_EQ(Trainable(a), Trainable(b));
+  EXPECT_NE(Trainable(a), Trainable(c));
+  EXPECT_EQ(a.env_steps(), 3 * 8 * 24);
+  EXPECT_EQ(a.policy().normalizer().mean(), b.policy().normalizer().mean());
+}
+
+TEST(PpoTrainer, ThreadCountDoesNotChangeResults) {
+  PpoTrainer a(SmallReach(), 1, 0), b(SmallReach(), 2, 0);
+  for (int k = 0; k < 2; ++k) {
+    a.Iterate();
+    b.Iterate();
+  }
+  EXPECT_EQ(Trainable(a), Trainable(b));
+}
+
+// checkpoint mid-episode (24-step iterations inside 250-step episodes), restore into a fresh
+// trainer: the env replay must reproduce every env and the run continues bit-identically
+TEST(PpoTrainer, RestoreContinuesBitIdentically) {
+  PpoTrainer full(SmallReach(), 2, 0);
+  for (int k = 0; k < 4; ++k) full.Iterate();
+
+  PpoTrainer first(SmallReach(), 2, 0);
+  for (int k = 0; k < 2; ++k) first.Iterate();
+  Checkpoint c;
+  first.WriteCheckpoint(c);
+  const Checkpoint loaded = CheckpointFromJson(CheckpointToJson(c), "memory");
+  PpoTrainer resumed(SmallReach(), 2, 0);
+  resumed.Restore(loaded);
+  EXPECT_EQ(resumed.iteration(), 2);
+  PpoIterationStats last;
+  for (int k = 0; k < 2; ++k) last = resumed.Iterate();
+  EXPECT_EQ(Trainable(resumed), Trainable(full));
+  EXPECT_EQ(resumed.learning_rate(), full.learning_rate());
+  EXPECT_EQ(resumed.env_steps(), full.env_steps());
+  EXPECT_EQ(last.iteration, 4);
+}
+
+TEST(PpoTrainer, RestoreRejectsAnotherShape) {
+  PpoTrainer a(SmallReach(), 2, 0);
+  Checkpoint c;
+  a.WriteCheckpoint(c);
+  Config wide = SmallReach();
+  wide.ppo.actor.hidden = {16};
+  PpoTrainer b(wide, 2, 0);
+  EXPECT_THROW(b.Restore(c), UsageError);
+}
+
+TEST(PpoTrainer, IterationStatsAreConsistent) {
+  PpoTrainer t(SmallReach(), 2, 0);
+  PpoIterationStats s;
+  // 11 iterations x 24 steps = 264 > 250: every env finishes one time-out episode
+  int episodes = 0;
+  for (int k = 0; k < 11; ++k) {
+    s = t.Iterate();
+    episodes += s.episodes;
+    EXPECT_TRUE(std::isfinite(s.policy_loss));
+    EXPECT_TRUE(std::isfinite(s.value_loss));
+    EXPECT_GT(s.learning_rate, 0.0);
+    EXPECT_GE(s.clip_fraction, 0.0);
+    EXPECT_LE(s.clip_fraction, 1.0);
+    EXPECT_GE(s.approx_kl, 0.0);
+  }
+  EXPECT_EQ(episodes, 8);
+  EXPECT_GT(s.physics_seconds, 0.0);
+  EXPECT_LE(s.physics_seconds + s.inference_seconds, s.collect_seconds * 1.0001);
+}
+
+// a short seeded run on reach clearly improves the mean episode return
+TEST(PpoTrainer, LearnsReachQuickly) {
+  Config c = SmallReach(32);
+  c.ppo.epochs = 5;
+  c.ppo.minibatches = 4;
+  PpoTrainer t(c, 2, 0);
+  double first = NAN, last = NAN;
+  for (int k = 0; k < 42; ++k) {
+    const PpoIterationStats s = t.Iterate();
+    if (s.episodes > 0 && std::isnan(first)) first = s.mean_return;
+    if (s.episodes > 0) last = s.mean_return;
+  }
+  ASSERT_TRUE(std::isfinite(first));
+  EXPECT_GT(last, first + 0.5 * std::abs(first) + 0.5) << "first " << first << " last " << last;
+}
+
+}  // namespace
+}  // namespace tdes
