@@ -19,6 +19,7 @@ option(TDES_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TDES_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(TDES_WERROR "Treat warnings as errors" OFF)
 option(TDES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TDES_WITH_MPI "Build tdes-refine with OpenMPI for multi-process ES" ON)
 
 # dependencies come only from Debian packages; mujoco is pinned to the 2.2 API
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -58,6 +59,11 @@ target_link_libraries(tdes PUBLIC
   Eigen3::Eigen mujoco::mujoco yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
   CLI11::CLI11 OpenMP::OpenMP_CXX)
 tdes_set_warnings(tdes)
+if(TDES_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_compile_definitions(tdes PUBLIC TDES_WITH_MPI)
+  target_link_libraries(tdes PUBLIC MPI::MPI_CXX)
+endif()
 
 # thin apps: one folder each, one main.cc
 file(GLOB TDES_APP_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/apps/*)
