@@ -369,28 +369,40 @@ double PegInsert::Reward() {
 }
 
 // expert with privileged state (true peg and hole positions): hover the peg bottom 6 mm above
-// the hole tip, center it on the hole axis, then descend (slower over the last 4 mm) and keep
-// pushing down. The smoothed action acts like a velocity command (the target runs 2 cm x a
-// ahead of the fingertip, so the arm tends to kp 0.02 a / kd = 0.1 a m/s, less in practice);
-// the expert inverts the EMA so that the applied action is the one it wants.
+// the hole tip, center it on the hole axis, then descend and keep pushing down (backing
+// out and retrying when the peg wedges). The smoothed action acts like a velocity command (the
+// target runs 2 cm x a ahead of the fingertip, so the arm tends to kp 0.02 a / kd = 0.1 a m/s, less
+// in practice); the expert inverts the EMA so that the applied action is the one it wants.
 void PegInsert::ScriptedAction(std::span<double> action) {
   constexpr double kHover = 0.006;
   constexpr double kGain = 60.0;  // smoothed action per metre of error
   constexpr double kDescend = -0.3;
-  constexpr double kDescendSlow = -0.1;
-  constexpr double kSlowHeight = 0.004;
+  constexpr double kProgress = 2e-4;  // m of sinking that counts as progress
+  constexpr int kStallSteps = 8;
   const double* p = peg_root();
   double err[3];
   for (int k = 0; k < 2; ++k) err[k] = hole_root_[k] - p[k];
   err[2] = hole_root_[2] + kHoleHeight + kHover - p[2];
   const double lateral = std::hypot(err[0], err[1]);
-  if (!descending_ && lateral < 5e-4 && std::abs(err[2]) < 3e-3) descending_ = true;
+  if (!descending_ && lateral < 5e-4 && std::abs(err[2]) < 3e-3) {
+    descending_ = true;
+    best_height_ = HeightAboveBottom();
+    stall_steps_ = 0;
+  }
 
   double want[kActionDim] = {};
   for (int k = 0; k < 2; ++k) want[k] = std::clamp(kGain * err[k], -1.0, 1.0);
-  // slow down for the last few millimetres: the landing speed sets how deep contacts sink
-  const double descend = HeightAboveBottom() > kSlowHeight ? kDescend : kDescendSlow;
-  want[2] = descending_ ? descend : std::clamp(kGain * err[2], -1.0, 1.0);
+  // a peg that stops sinking above the bottom is wedged: back out to the hover point and retry
+  const double height = HeightAboveBottom();
+  if (descending_) {
+    if (height < best_height_ - kProgress) {
+      best_height_ = height;
+      stall_steps_ = 0;
+    } else if (height > kSuccessHeight && ++stall_steps_ > kStallSteps) {
+      descending_ = false;
+    }
+  }
+  want[2] = descending_ ? kDescend : std::clamp(kGain * err[2], -1.0, 1.0);
   for (int i = 0; i < kActionDim; ++i) {
     action[i] = std::clamp((want[i] - (1.0 - kEmaFactor) * ema_[i]) / kEmaFactor, -1.0, 1.0);
   }

@@ -80,7 +80,10 @@ class PegInsert final : public MjEnv {
   std::array<double, kActionDim> ema_{};
   std::array<double, 3> prev_tip_pos_{};  // fingertip pose at the start of the last substep
   std::array<double, 4> prev_tip_quat_{};
-  bool descending_ = false;  // scripted expert's phase
+  // scripted expert's phase
+  bool descending_ = false;
+  double best_height_ = 0.0;
+  int stall_steps_ = 0;
   double max_wall_penetration_ = 0.0;
   double max_contact_depth_ = 0.0;
   double max_floor_penetration_ = 0.0;
