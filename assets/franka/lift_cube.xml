@@ -7,11 +7,10 @@
   common estimate of its scaled edge and 0.1 kg is a wooden/plastic block of that size).
   Grasp: elliptic friction cones with impratio 10 make the held cube stick instead of creeping
   (franka-mujoco.md 8.5); the gripper servo squeezes with up to 70 N (panda_servos.xml).
-  Finger speed: panda_servos.xml's gripper closes at about 1 m/s, 9 mm per 10 ms step, so the
-  8 mm finger pads tunnel through the cube. The passive "finger_damper" tendon below adds
-  150 N s/m per finger, which caps closing at about 0.2 m/s (Isaac Lab's finger velocity
-  limit; a real Franka Hand is slower still). It exerts no force at rest, so the grip force is
-  unchanged. It belongs in panda.xml if every task should close this slowly.
+  Finger speed: the task's JointPositionController rate-limits the gripper target to 0.2 m/s
+  (Isaac Lab's finger velocity limit) and the fingers carry armature 0.1 (panda.xml), so the
+  8 mm pads close onto the cube without tunnelling; no damper is needed here (a large finger
+  damping would soften the grasp contacts under the implicit integrator).
 -->
 <mujoco model="tdes_lift_cube">
   <compiler angle="radian" autolimits="true"/>
@@ -32,12 +31,6 @@
             group="2" rgba="0 1 0 0.4"/>
     </body>
   </worldbody>
-  <tendon>
-    <fixed name="finger_damper" damping="600">
-      <joint joint="finger_joint1" coef="0.5"/>
-      <joint joint="finger_joint2" coef="0.5"/>
-    </fixed>
-  </tendon>
   <keyframe>
     <key name="home" qpos="0 -0.569 0 -2.810 0 3.037 0.741 0.04 0.04  0.5 0 0.02 1 0 0 0"
          ctrl="0 -0.569 0 -2.810 0 3.037 0.741 0.04" mpos="0.5 0 0.3" mquat="1 0 0 0"/>

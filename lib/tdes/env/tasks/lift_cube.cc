@@ -42,13 +42,16 @@ constexpr double kTargetHi[3] = {0.6, 0.25, 0.5};
 // scripted expert: hover height above the cube, TCP speeds (m per policy step), and how long
 // the gripper may take to close before lifting
 constexpr double kHover = 0.10;
-constexpr double kGraspAbove = 0.005;  // TCP above the cube centre: fingertips clear the table
+// TCP height above the cube centre at the grasp: the pad centres sit 0.5 mm above the TCP, so
+// -0.0005 centres the pads on the cube's mid-height (fingertips 11.5 mm above the table)
+constexpr double kGraspAbove = -0.0005;
 constexpr double kApproachStep = 0.010;
 constexpr double kDescendStep = 0.005;
 constexpr double kCarryStep = 0.008;
 constexpr double kRotationStep = 0.06;  // rad per policy step
 constexpr double kJointStep = 0.04;     // rad per policy step (2 rad/s, under the FCI limits)
-constexpr int kMinCloseSteps = 5;
+constexpr int kMinCloseSteps = 15;  // the rate-limited gripper needs about 10 steps to close
+constexpr int kLiftRampSteps = 25;  // the carry speed ramps up over 0.5 s: a gentle lift
 constexpr int kMaxCloseSteps = 40;
 constexpr double kFingersStill = 0.005;  // m/s
 // gripper pointing down with its fingers closing along world y: a half turn about world x
@@ -61,7 +64,7 @@ class LiftCube final : public MjEnv {
   explicit LiftCube(SharedModel model)
       : MjEnv(std::move(model), LiftCubeSpec()),
         ids_(this->model()),
-        control_(ids_, kActionScale, /*has_gripper=*/true),
+        control_(ids_, kActionScale, /*has_gripper=*/true, spec().physics_dt),
         cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT,
                                                         "cube_joint")]),
         target_mocap_(
@@ -118,11 +121,13 @@ class LiftCube final : public MjEnv {
       case Phase::kCarry:
         // move the TCP so that the held cube, not the TCP, lands on the target
         for (int k = 0; k < 3; ++k) goal[k] = tcp[k] + target_[k] - cube[k];
-        step = kCarryStep;
+        ++carry_steps_;
+        step = kCarryStep * std::min(1.0, static_cast<double>(carry_steps_) / kLiftRampSteps);
         // lost the cube: start over
         if (mju_dist3(tcp, cube) > 0.04) {
           phase_ = Phase::kApproach;
           close_steps_ = 0;
+          carry_steps_ = 0;
         }
         break;
     }
@@ -148,6 +153,7 @@ class LiftCube final : public MjEnv {
     std::copy_n(target_, 3, d->mocap_pos + 3 * target_mocap_);
     phase_ = Phase::kApproach;
     close_steps_ = 0;
+    carry_steps_ = 0;
     for (int j = 0; j < 7; ++j) q_cmd_[j] = home_qpos()[ids_.qpos[j]];
   }
 
@@ -244,6 +250,7 @@ class LiftCube final : public MjEnv {
   double target_[3] = {0.5, 0.0, 0.3};
   Phase phase_ = Phase::kApproach;
   int close_steps_ = 0;
+  int carry_steps_ = 0;
   double q_cmd_[7] = {};  // the expert's arm joint command
 };
 
