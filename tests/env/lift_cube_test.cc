@@ -90,9 +90,18 @@ TEST(LiftCube, ObservationLayoutAndResetRanges) {
   actions.col(7).setConstant(-3.0);
   envs.Step(actions);
   for (int k = 0; k < 8; ++k) EXPECT_EQ(envs.observations()(0, 28 + k), actions(0, k));
-  // no lift yet: only the reaching term and the small penalties, times dt
-  EXPECT_GT(envs.rewards()[0], 0.0);
-  EXPECT_LT(envs.rewards()[0], 0.02 * 1.0);
+  // no lift yet: only the reaching term and the two penalties, times dt (the previous action
+  // after a reset is zero)
+  const auto obs = envs.observations().row(0);
+  const double* cube = envs.env(0).data()->qpos + kCubeQpos;
+  const double* tcp = envs.env(0).data()->site_xpos + 3 * RequireId(m, mjOBJ_SITE, "tcp");
+  double action_rate = 0.0, joint_vel = 0.0;
+  for (int k = 0; k < 8; ++k) action_rate += actions(0, k) * actions(0, k);
+  for (int k = 0; k < 9; ++k) joint_vel += obs[9 + k] * obs[9 + k];
+  const double expected =
+      0.02 * (1.0 - std::tanh(Dist(cube, tcp) / 0.1) - 1e-4 * action_rate - 1e-4 * joint_vel);
+  EXPECT_LT(cube[2], 0.04);
+  EXPECT_NEAR(envs.rewards()[0], expected, 1e-12);
 }
 
 TEST(LiftCube, CubeOffTheTableTerminates) {
