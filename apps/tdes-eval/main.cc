@@ -4,13 +4,16 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "tdes/core/app.h"
+#include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
 #include "tdes/env/registry.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/stats.h"
+#include "tdes/nn/policy.h"
 
 namespace {
 
@@ -40,6 +43,7 @@ int RunTasks(bool json) {
 
 struct PolicyArgs {
   std::string task, policy, checkpoint, json;
+  bool stochastic = false;
   int episodes = 100;
   std::uint64_t seed = 1000000;
   int threads = 0;
@@ -49,13 +53,44 @@ int RunPolicy(const PolicyArgs& a) {
   if (a.episodes <= 0) {
     throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
   }
-  if (!a.checkpoint.empty()) {
-    throw tdes::UsageError("--checkpoint needs PPO checkpoints, which this build cannot read yet");
+  if (a.checkpoint.empty() && a.task.empty()) {
+    throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
   }
-  if (a.task.empty()) throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
-  const tdes::TaskEntry& task = tdes::FindTask(a.task);
+  std::string task_name = a.task;
+  std::string policy_name = a.policy;
+  int ckpt_obs_dim = 0, ckpt_action_dim = 0;
   tdes::BatchPolicy policy;
-  if (a.policy == "scripted") {
+  if (!a.checkpoint.empty()) {
+    // the checkpoint's own policy: deterministic mean actions unless --stochastic
+    const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(a.checkpoint, a.task);
+    task_name = ckpt.task;
+    ckpt_obs_dim = ckpt.obs_dim;
+    ckpt_action_dim = ckpt.action_dim;
+    policy_name = a.stochastic ? "checkpoint-stochastic" : "checkpoint";
+    auto net = std::make_shared<tdes::Policy>(tdes::PolicyFromCheckpoint(ckpt));
+    auto ws = std::make_shared<tdes::PolicyBuffers>();
+    // action noise has its own stream, far above the eval env indices
+    auto rng = std::make_shared<tdes::Rng>(a.seed, tdes::Stream::kEvalEnv, 0xFFFFFFFF00000000ull);
+    const bool stochastic = a.stochastic;
+    policy = [net, ws, rng, stochastic](tdes::VecEnv&, const tdes::RowMatrix& obs,
+                                        tdes::RowMatrix& actions) {
+      if (stochastic) {
+        net->Sample(obs, actions, *rng, *ws);
+      } else {
+        net->Act(obs, actions, *ws);
+      }
+    };
+  }
+  const tdes::TaskEntry& task = tdes::FindTask(task_name);
+  if (!a.checkpoint.empty()) {
+    if (task.spec.obs_dim != ckpt_obs_dim || task.spec.action_dim != ckpt_action_dim) {
+      throw tdes::UsageError(a.checkpoint + ": policy maps " + std::to_string(ckpt_obs_dim) +
+                             " observations to " + std::to_string(ckpt_action_dim) +
+                             " actions, but task '" + task_name + "' has " +
+                             std::to_string(task.spec.obs_dim) + " and " +
+                             std::to_string(task.spec.action_dim));
+    }
+  } else if (a.policy == "scripted") {
     policy = tdes::ScriptedPolicy();
   } else if (a.policy == "zero") {
     policy = tdes::ZeroPolicy();
@@ -67,7 +102,7 @@ int RunPolicy(const PolicyArgs& a) {
   options.seed = a.seed;
   options.threads = a.threads;
   tdes::EvalResult result = tdes::Evaluate(task, tdes::LoadTaskModel(task), policy, options);
-  result.policy = a.policy;
+  result.policy = policy_name;
   const nlohmann::json j = tdes::ToJson(result);
   if (!a.json.empty()) WriteJsonFile(a.json, j);
   std::printf("%s %s: success %.3f (any %.3f), return %.3f +- %.3f, %lld steps, %.0f steps/s, "
@@ -97,6 +132,8 @@ int main(int argc, char** argv) {
   policy->add_option("--task", pa.task, "task name (see tdes-eval tasks)");
   policy->add_option("--policy", pa.policy, "scripted | zero")->default_val("scripted");
   policy->add_option("--checkpoint", pa.checkpoint, "evaluate a checkpoint's policy");
+  policy->add_flag("--stochastic", pa.stochastic,
+                   "with --checkpoint: sample actions from the policy's Gaussian (default: mean)");
   policy->add_option("--episodes", pa.episodes, "number of episodes")->default_val(100);
   policy->add_option("--seed", pa.seed, "evaluation seed")->default_val(1000000);
   policy->add_option("--threads", pa.threads, "OpenMP threads (0 = all cores)")->default_val(0);
