@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# scripts/sweep end to end on reach at a tiny budget: pretrain once per seed, every arm from the
+# same handoff checkpoint at equal budgets, eval, results.csv, stats and figures; a second run
+# skips everything finished. Usage: sweep_test.sh <build_dir> <source_dir>
+set -euo pipefail
+build=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+mkdir -p "$tmp/configs"
+cat > "$tmp/configs/reach.yaml" <<'YAML'
+task: reach
+env: {num_envs: 8}
+budget:
+  total_env_steps: 12000
+  handoff: {enabled: true, success_rate: 0.9, window: 20, max_fraction: 0.5}
+ppo:
+  steps_per_env: 24
+  learning_rate: 1.0e-3
+  init_std: 0.5
+  epochs: 2
+  minibatches: 2
+  actor:  {hidden: [32, 32], activation: elu}
+  critic: {hidden: [32, 32], activation: elu}
+  checkpoint_every: 5
+es: {pairs: 4, eval_every: 2}
+eval: {episodes: 8}
+YAML
+fail() { echo "sweep_test: $*" >&2; exit 1; }
+"$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
+  --build "$build" -j 2 --threads 1 > "$tmp/first.log" 2>&1 || { cat "$tmp/first.log"; fail "sweep failed"; }
+csv=$tmp/study/results.csv
+[[ $(wc -l < "$csv") -eq 9 ]] || fail "expected 8 result rows: $(cat "$csv")"
+/usr/bin/python3 - "$csv" <<'PY' || fail "unequal budgets or a missing arm"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert {r["method"] for r in rows} == {"ppo", "gaussian", "tdes", "gaussian_matched"}
+for seed in ("0", "1"):
+    steps = [int(r["env_steps"]) for r in rows if r["seed"] == seed]
+    # every arm spends the same total budget up to one PPO batch (8 envs x 24 steps)
+    assert max(steps) <= 12000 and max(steps) - min(steps) <= 192, steps
+PY
+for f in stats.json stats.md figures/performance_profiles.png figures/per_run_success.png \
+         figures/learning_curves.png; do
+  [[ -s $tmp/study/$f ]] || fail "missing $f"
+done
+# one pretraining per seed feeds every ES arm
+for m in gaussian tdes gaussian_matched; do
+  grep -q "seed0/pretrain/checkpoints/handoff.ckpt" "$tmp/study/reach/seed0/$m/summary.json" ||
+    fail "$m did not start from the seed-0 handoff checkpoint"
+done
+# resumable: a second run finds everything done and reruns nothing
+before=$(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json")
+"$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
+  --build "$build" -j 2 --threads 1 > "$tmp/second.log" 2>&1 || fail "second sweep failed"
+[[ $(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json") == "$before" ]] || fail "finished run was redone"
+echo "sweep_test: ok"
