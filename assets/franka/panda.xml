@@ -23,7 +23,7 @@
             condim="3" friction="1 0.005 0.0001"/>
       <site group="4" size="0.005" rgba="1 0 0 1"/>
       <default class="finger">
-        <joint type="slide" axis="0 1 0" range="0 0.04" armature="0.01" damping="5"/>
+        <joint type="slide" axis="0 1 0" range="0 0.04" armature="0.1" damping="1"/>
         <geom type="box" rgba="0.25 0.25 0.25 1" friction="1.5 0.005 0.0001"/>
       </default>
     </default>

@@ -1,22 +1,26 @@
 #include "tdes/env/joint_position_controller.h"
 
+#include <algorithm>
+
 namespace tdes {
 
 void JointPositionController::SetTargets(mjData* d, const double* home_qpos,
-                                         std::span<const double> action) const {
+                                         std::span<const double> action) {
   for (int j = 0; j < PandaIds::kArmJoints; ++j) {
     d->ctrl[ids_.arm_actuator[j]] = home_qpos[ids_.qpos[j]] + scale_ * action[j];
   }
-  if (has_gripper_) {
-    d->ctrl[ids_.gripper_actuator] = action[PandaIds::kArmJoints] < 0.0 ? 0.0 : kGripperOpen;
-  } else {
-    d->ctrl[ids_.gripper_actuator] = kGripperOpen;
-  }
+  gripper_target_ =
+      has_gripper_ && action[PandaIds::kArmJoints] < 0.0 ? 0.0 : kGripperOpen;
+  if (gripper_step_ <= 0.0) d->ctrl[ids_.gripper_actuator] = gripper_target_;
 }
 
 void JointPositionController::ApplyControl(mjData* d) const {
   for (int j = 0; j < PandaIds::kArmJoints; ++j) {
     d->qfrc_applied[ids_.dof[j]] = d->qfrc_bias[ids_.dof[j]];
+  }
+  if (gripper_step_ > 0.0) {
+    double& ctrl = d->ctrl[ids_.gripper_actuator];
+    ctrl += std::clamp(gripper_target_ - ctrl, -gripper_step_, gripper_step_);
   }
 }
 

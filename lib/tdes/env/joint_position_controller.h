@@ -5,6 +5,15 @@
 // Every physics substep adds gravity and Coriolis compensation, qfrc_applied = qfrc_bias on the
 // arm's dofs, as the real Franka controller does internally; without it the stiff servos sag by
 // millimetres at the TCP (Isaac Lab's 80/4 gains would sag centimetres).
+//
+// Gripper rate limit (optional, physics_dt > 0): instead of jumping to the binary target, the
+// gripper servo's ctrl moves toward it by at most kGripperSpeed * physics_dt every substep, so
+// the fingers close at 0.2 m/s (Isaac Lab 2.x's finger velocity limit; a real Franka Hand is
+// about 0.1 m/s) and the servo then squeezes up to its force limit once the pads touch. The only
+// state is the servo's ctrl in mjData, so a reset starts from the keyframe's ctrl; the binary
+// target is rewritten from the action before every step. With physics_dt 0 the ctrl jumps to the
+// target (the original behaviour, still used by the scenes that slow the fingers with a
+// tendon damper instead).
 #pragma once
 
 #include <span>
@@ -16,11 +25,16 @@ namespace tdes {
 class JointPositionController {
  public:
   static constexpr double kGripperOpen = 0.04;
+  static constexpr double kGripperSpeed = 0.2;  // m/s of the servo's target
 
-  JointPositionController(const PandaIds& ids, double scale, bool has_gripper)
-      : ids_(ids), scale_(scale), has_gripper_(has_gripper) {}
+  JointPositionController(const PandaIds& ids, double scale, bool has_gripper,
+                          double physics_dt = 0.0)
+      : ids_(ids),
+        scale_(scale),
+        has_gripper_(has_gripper),
+        gripper_step_(kGripperSpeed * physics_dt) {}
 
-  void SetTargets(mjData* d, const double* home_qpos, std::span<const double> action) const;
+  void SetTargets(mjData* d, const double* home_qpos, std::span<const double> action);
   // call between mj_step1 and mj_step2
   void ApplyControl(mjData* d) const;
 
@@ -32,6 +46,8 @@ class JointPositionController {
   const PandaIds& ids_;
   double scale_;
   bool has_gripper_;
+  double gripper_step_;  // 0: no rate limit
+  double gripper_target_ = kGripperOpen;
 };
 
 }  // namespace tdes
