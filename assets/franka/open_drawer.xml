@@ -1,7 +1,9 @@
 <!--
   open_drawer: grasp the handle of a cabinet's top drawer and pull it open (Isaac Lab's
-  Isaac-Open-Drawer-Franka-v0). Physics 60 Hz (dt 1/60), one physics step per policy step,
-  implicit integrator. The robot base stands on the floor (z = 0) at the origin.
+  Isaac-Open-Drawer-Franka-v0). Physics 120 Hz (dt 1/120), two physics steps per policy step
+  (control 60 Hz), implicit integrator. At dt 1/60 the 70 N pinch sank the pads 4 mm into the
+  20 mm bar (MuJoCo clamps solref's 0.02 s time constant to 2 dt, so contacts and joint limits
+  are twice as soft) and in 11% of episodes a pad tunnelled through it during the pull. The robot base stands on the floor (z = 0) at the origin.
 
   Cabinet (the project's own box model of the Sektion cabinet): root at (0.9, 0, 0.4) rotated
   180 deg about z, so the cabinet frame's +x points at the robot. Isaac Lab puts the root at
@@ -24,7 +26,7 @@
 -->
 <mujoco model="tdes_open_drawer">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.016666666666666666" integrator="implicit" cone="elliptic" impratio="10"/>
+  <option timestep="0.008333333333333333" integrator="implicit" cone="elliptic" impratio="10"/>
   <size nstack="100000" nconmax="80" njmax="400"/>
   <include file="panda_servos.xml"/>
 

@@ -5,7 +5,11 @@
   - limits: FCI joint ranges; armature 0.1 and damping 1 on every joint;
   - collision: primitive capsules and boxes only (MuJoCo 2.2.2 has no collision midphase).
     Robot geoms use contype 2 / conaffinity 1: they touch the world and objects, never each other.
-  - gripper: two fingers coupled by a joint equality, driven through the "split" tendon.
+  - gripper: two fingers coupled by a joint equality, driven through the "split" tendon. Finger
+    joints take menagerie's armature 0.1 and damping 1 like the arm: with 0.01 / 5 the 15 g
+    fingers had h D / M of about 37 at dt 1/60, so the implicit integrator scaled their
+    constraint impulses down that much and the pads overshot their limits and tunnelled through
+    thin objects (docs/tasks_open_drawer.md).
   This file holds no actuators: panda_servos.xml (joint-position PD servos) and panda_motors.xml
   (joint torques for operational-space control) each include it and add the arm's actuators
   act1..act7 followed by the gripper servo, so a scene picks its control mode with one include

@@ -42,11 +42,9 @@ TEST(OpenDrawer, ZeroActionHoldsPoseAndDrawerStaysShut) {
   EXPECT_EQ(MujocoWarningCount(), warnings_before);
 }
 
-// the privileged expert grasps the handle and pulls the drawer past 0.30 m.
-// Disabled: the expert currently reaches 0% (docs/tasks_open_drawer.md, "Open problem"): at
-// dt 1/60 the light, heavily damped fingers of panda.xml pinch the bar through soft contacts,
-// and the pinch pushes the drawer out of the hand. Enable it with the fix.
-TEST(OpenDrawer, DISABLED_ScriptedPolicySolvesTheTask) {
+// the privileged expert grasps the handle and pulls the drawer past 0.30 m, and holds it there
+// until the final step
+TEST(OpenDrawer, ScriptedPolicySolvesTheTask) {
   const long warnings_before = MujocoWarningCount();
   const TaskEntry& task = FindTask("open_drawer");
   EvalOptions options;

@@ -47,13 +47,10 @@ constexpr double kFingerOpen = 0.04;
 constexpr double kPregraspStandoff = 0.10;  // m in front of the handle, along x_h
 constexpr double kPregraspTolerance = 0.01;
 constexpr double kPregraspRotTolerance = 0.05;  // rad
-// the TCP stops this far in front of the bar's centre line, so the bar sits on the finger pads
-// and clear of the finger bodies behind them (their ends are 9 mm behind the TCP)
-constexpr double kInsertStandoff = 0.0;
 constexpr double kInsertTolerance = 0.002;
-constexpr int kCloseSteps = 20;        // 0.33 s for the fingers to pinch the bar
+constexpr int kCloseSteps = 20;        // the fingers close 31 mm at 0.2 m/s in 0.16 s, then squeeze
 constexpr double kPullGoal = 0.35;     // hold the drawer here, 5 cm past the success test
-constexpr double kPullLead = 0.015;    // how far the TCP target runs ahead of the handle
+constexpr double kPullSpeed = 0.1;     // m/s of the TCP target along x_h while pulling
 constexpr double kLostGrasp = 0.03;    // TCP-handle distance at which the expert re-grasps
 constexpr double kMaxPosError = 0.05;  // per-step Cartesian error fed to the IK (m)
 constexpr double kMaxRotError = 0.3;   // rad
@@ -89,7 +86,7 @@ class OpenDrawer final : public MjEnv {
   explicit OpenDrawer(SharedModel model)
       : MjEnv(std::move(model), OpenDrawerSpec()),
         ids_(this->model()),
-        control_(ids_, kActionScale, /*has_gripper=*/true),
+        control_(ids_, kActionScale, /*has_gripper=*/true, spec().physics_dt),
         handle_site_(RequireId(this->model(), mjOBJ_SITE, "handle")),
         jacp_(3 * this->model()->nv),
         jacr_(3 * this->model()->nv) {
@@ -135,7 +132,6 @@ class OpenDrawer final : public MjEnv {
         }
         break;
       case Phase::kInsert:
-        target = handle + kInsertStandoff * x_h;
         if ((target - tcp).norm() < kInsertTolerance) {
           phase_ = Phase::kClose;
           phase_steps_ = 0;
@@ -146,13 +142,23 @@ class OpenDrawer final : public MjEnv {
         // hold still while the fingers close: following the handle would chase the drawer
         target = Vec3(grasp_point_);
         close = true;
-        if (++phase_steps_ >= kCloseSteps) phase_ = Phase::kPull;
+        if (++phase_steps_ >= kCloseSteps) {
+          phase_ = Phase::kPull;
+          phase_steps_ = 0;
+          pull_start_ = DrawerOpening();
+        }
         break;
-      case Phase::kPull:
+      case Phase::kPull: {
+        // the target runs from the grasp point along x_h at kPullSpeed, independent of where
+        // the handle is, so the hand leads the drawer by the servo lag only
         close = true;
-        target = handle + std::clamp(kPullGoal - DrawerOpening(), -kPullLead, kPullLead) * x_h;
+        ++phase_steps_;
+        const double travel = std::min(kPullSpeed * spec().control_dt() * phase_steps_,
+                                       kPullGoal - pull_start_);
+        target = Vec3(grasp_point_) + travel * x_h;
         if (dist > kLostGrasp) phase_ = Phase::kApproach;
         break;
+      }
     }
     IkStep(target, grasp_rot, action);
     action[PandaIds::kArmJoints] = close ? -1.0 : 1.0;
@@ -170,6 +176,7 @@ class OpenDrawer final : public MjEnv {
     }
     phase_ = Phase::kApproach;
     phase_steps_ = 0;
+    pull_start_ = 0.0;
   }
 
   void SetTargets(std::span<const double> action) override {
@@ -268,6 +275,7 @@ class OpenDrawer final : public MjEnv {
   Phase phase_ = Phase::kApproach;
   int phase_steps_ = 0;
   double grasp_point_[3] = {0.0, 0.0, 0.0};
+  double pull_start_ = 0.0;
 };
 
 }  // namespace
@@ -279,8 +287,8 @@ TaskSpec OpenDrawerSpec() {
   s.description = "grasp the top drawer's handle and pull the drawer at least 0.30 m open";
   s.obs_dim = kObsDim;
   s.action_dim = kActionDim;
-  s.physics_dt = 1.0 / 60.0;
-  s.decimation = 1;
+  s.physics_dt = 1.0 / 120.0;
+  s.decimation = 2;
   s.episode_steps = 480;
   s.observation_terms = {{"joint_pos_rel", 9},     {"joint_vel", 9},
                          {"drawer_position", 1},   {"drawer_velocity", 1},
