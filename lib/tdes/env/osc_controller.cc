@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace tdes {
 
@@ -34,6 +36,14 @@ OscController::OscController(const mjModel* m, const PandaIds& ids, int site,
     ctrl_hi_[j] =
         limited ? m->actuator_ctrlrange[2 * a + 1] : std::numeric_limits<double>::infinity();
   }
+}
+
+void OscController::set_q_null(std::span<const double> q_null) {
+  if (q_null.size() != static_cast<std::size_t>(kArm)) {
+    throw std::invalid_argument("OscController::set_q_null: expected " + std::to_string(kArm) +
+                                " arm joint angles, got " + std::to_string(q_null.size()));
+  }
+  std::copy(q_null.begin(), q_null.end(), options_.q_null.begin());
 }
 
 void OscController::Apply(mjData* d, const double target_pos[3], const double target_quat[4]) {

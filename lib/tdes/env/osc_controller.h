@@ -53,6 +53,11 @@ class OscController {
   void Apply(mjData* d, const double target_pos[3], const double target_quat[4]);
 
   const Options& options() const { return options_; }
+  // the null-space posture (kArm arm joints, rad); a task sets it to the posture its episode
+  // starts from, so that the null-space term holds that posture instead of swinging the arm
+  void set_q_null(std::span<const double> q_null);
+  // the mass (kg) whose weight is compensated at the site; 0 while nothing is held
+  void set_payload_mass(double mass) { options_.payload_mass = mass; }
   // the last pose error [position; rotation] and the torque before clamping
   const Vector6& pose_error() const { return err_; }
   const Vector7& torque() const { return tau_; }

@@ -243,6 +243,11 @@ void PegInsert::ResetTask(Rng& rng) {
   hand_pos[2] += kHoleHeight + kHandAbove;
   DownQuat(rng.Uniform(-kYawNoise, kYawNoise), hand_quat);
   SolveIk(hand_pos, hand_quat);
+  // the null-space term holds the posture the episode starts from (Factory's fixed q_null, joint 1
+  // at -1.3 rad, would swing the arm through its null space for seconds and drag the fingertip)
+  std::array<double, PandaIds::kArmJoints> q_reset;
+  for (int j = 0; j < PandaIds::kArmJoints; ++j) q_reset[j] = d->qpos[ids_.qpos[j]];
+  osc_.set_q_null(q_reset);
   d->qpos[ids_.qpos[7]] = kFingerOpen;
   d->qpos[ids_.qpos[8]] = kFingerOpen;
   mju_zero(d->qvel, m->nv);
@@ -273,16 +278,20 @@ void PegInsert::ResetTask(Rng& rng) {
   }
 
   // close the gripper for 0.25 s while the controller holds the IK pose; the peg's weight is
-  // cancelled meanwhile (Factory turns gravity off during its reset)
+  // cancelled meanwhile (Factory turns gravity off during its reset), and so is the controller's
+  // compensation of it: the hand must not end the grasp pressed up against the position spring,
+  // which the episode's moving target then releases
   d->ctrl[ids_.gripper_actuator] = 0.0;
   double* peg_xfrc = d->xfrc_applied + 6 * peg_body_;
   peg_xfrc[2] = -m->body_mass[peg_body_] * m->opt.gravity[2];
+  osc_.set_payload_mass(0.0);
   for (int s = 0; s < kGraspSubsteps; ++s) {
     mj_step1(m, d);
     osc_.Apply(d, hand_pos, hand_quat);
     mj_step2(m, d);
   }
   peg_xfrc[2] = 0.0;
+  osc_.set_payload_mass(m->body_mass[peg_body_]);
 
   // the episode starts here: smoothed actions at 0 (Isaac Lab 3.x), velocity buffers at rest
   ema_.fill(0.0);
