@@ -86,9 +86,9 @@ TEST_F(OscControllerTest, HoldsThePoseAgainstGravity) {
   EXPECT_LT(worst, 1.0);
 }
 
-// disabled: measured 5.2 mm (vertical) and 3.3 mm (lateral) residual after 3 s with Factory's
-// tau = J^T F at kp 100 N/m, where 2 mm is asked; see the report of the peg_insert helper
-TEST_F(OscControllerTest, DISABLED_StepOfTheTargetConvergesWithoutOvershoot) {
+// at a static equilibrium F = 0 (the null-space torque cannot balance a task force), so with
+// gravity compensated the residual is what is left of the transient after 3 s
+TEST_F(OscControllerTest, StepOfTheTargetConvergesWithoutOvershoot) {
   double target[3];
   mju_copy3(target, start_pos_);
   target[2] += 0.05;  // 5 cm up
