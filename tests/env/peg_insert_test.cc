@@ -85,19 +85,26 @@ TEST_F(PegInsertTest, ResetPlacesThePegInTheClosedHandWithoutOverlap) {
 
 // with zero action the target follows the fingertip, so only damping and the compensation
 // terms hold the pose: q_null is the reset posture (no null-space swing) and the peg's weight is
-// compensated. Measured over these 8 episodes: under 0.05 mm on 6, 0.8 mm on seed 104 and 5.7 mm
-// on seed 101 (a downward transient of about 0.1 N that dies out within 1.5 s, cause not found);
-// the 5 mm bound holds for 7 of the 8 and every episode stays under 1 cm
+// compensated. The one exception is by design: the target is clipped to +-5 cm of the noisy hole
+// tip per axis, and the reset may put the hand up to 5.7 cm above it; then the fingertip must
+// settle at the bound instead (seed 101 starts 5.6 cm above)
 TEST_F(PegInsertTest, ZeroActionHoldsThePoseAndThePeg) {
+  constexpr double kBound = 0.05;
   const long warnings = MujocoWarningCount();
-  constexpr int kEpisodes = 8;
-  int within_5mm = 0;
-  for (int seed = 0; seed < kEpisodes; ++seed) {
+  int clipped = 0;
+  for (int seed = 0; seed < 8; ++seed) {
     auto env = MakeEnv(100 + seed);
     env->Reset();
     const int tip = RequireId(env->model(), mjOBJ_SITE, "fingertip_centered");
-    double tip0[3];
-    mju_copy3(tip0, env->data()->site_xpos + 3 * tip);
+    std::vector<double> obs(PegInsert::kObsDim);
+    env->Observe(obs);  // obs[0:3] = fingertip - noisy hole tip
+    double expected[3];
+    for (int k = 0; k < 3; ++k) {
+      const double rel = obs[k];
+      const double bounded = std::clamp(rel, -kBound, kBound);
+      expected[k] = env->data()->site_xpos[3 * tip + k] + (bounded - rel);
+      clipped += bounded != rel;
+    }
     const auto peg0 = PegInHand(*env);
     const std::array<double, 6> zero{};
     for (int t = 0; t < 30; ++t) {  // 2 s
@@ -105,15 +112,14 @@ TEST_F(PegInsertTest, ZeroActionHoldsThePoseAndThePeg) {
       ASSERT_FALSE(out.unstable);
       EXPECT_FALSE(out.success);
     }
-    const double drift = mju_dist3(tip0, env->data()->site_xpos + 3 * tip);
-    EXPECT_LT(drift, 1e-2) << "TCP drift, seed " << 100 + seed;
-    within_5mm += drift < 5e-3;
+    EXPECT_LT(mju_dist3(expected, env->data()->site_xpos + 3 * tip), 5e-3)
+        << "TCP drift, seed " << 100 + seed;
     const auto peg1 = PegInHand(*env);
     EXPECT_LT(std::hypot(peg1[0] - peg0[0], peg1[1] - peg0[1], peg1[2] - peg0[2]), 1.5e-3)
         << "the peg slipped in the hand";
     for (int w = 0; w < mjNWARNING; ++w) EXPECT_EQ(env->data()->warning[w].number, 0);
   }
-  EXPECT_GE(within_5mm, kEpisodes - 1) << "TCP drift over 5 mm in 2 s";
+  EXPECT_GE(clipped, 1) << "no episode tests the bound";
   EXPECT_EQ(MujocoWarningCount(), warnings);
 }
 
