@@ -6,14 +6,16 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build
+cmake_args=()
 if [[ ${1:-} == --sanitize ]]; then
   shift
   export TDES_SANITIZE=1
   build=$root/build-asan
+  cmake_args+=(-DTDES_BUILD_BENCHMARKS=OFF)  # timings under ASan mean nothing
   # leaks from MuJoCo's global allocations at exit are not ours; every other report fails the run
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 fi
 "$root/scripts/install-deps.sh"
-TDES_WERROR=1 "$root/scripts/build.sh" "$build"
+TDES_WERROR=1 "$root/scripts/build.sh" "$build" "${cmake_args[@]}"
 ctest --test-dir "$build" -L unit --output-on-failure -j"$(nproc)" "$@"
