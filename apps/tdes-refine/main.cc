@@ -4,8 +4,6 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -25,16 +23,6 @@
 #endif
 
 namespace {
-
-std::atomic<int> g_signal{0};
-
-extern "C" void OnSignal(int sig) {
-  // a second signal kills at once
-  if (g_signal.exchange(sig) != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-  }
-}
 
 #ifdef TDES_WITH_MPI
 struct MpiSession {
@@ -129,12 +117,11 @@ int main(int argc, char** argv) {
     options.force = force;
     options.comm = comm;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;
-    options.stop_requested = [] { return g_signal.load() != 0; };
+    options.stop_requested = [] { return tdes::StopSignal() != 0; };
 
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    tdes::InstallStopSignals();
     const tdes::RefineResult r = tdes::RunRefinement(options);
-    if (r.interrupted) return g_signal.load() == SIGTERM ? 143 : 130;
+    if (r.interrupted) return tdes::InterruptedExitCode();
     if (comm == nullptr || comm->rank() == 0) {
       std::printf("%s %s: %lld generations, %lld refinement env steps, center return %.4f "
                   "success %.3f, checkpoint %s\n",

@@ -2,8 +2,6 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -13,20 +11,6 @@
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
 #include "tdes/exp/train.h"
-
-namespace {
-
-std::atomic<int> g_signal{0};
-
-extern "C" void OnSignal(int sig) {
-  // a second signal kills at once
-  if (g_signal.exchange(sig) != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-  }
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"tdes-train: PPO pretraining with checkpoints, handoff and resume", "tdes-train"};
@@ -60,13 +44,12 @@ int main(int argc, char** argv) {
     options.resume = resume;
     options.force = force;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;
-    options.stop_requested = [] { return g_signal.load() != 0; };
+    options.stop_requested = [] { return tdes::StopSignal() != 0; };
     tdes::CheckRunFolder(options.out, resume, force);
 
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    tdes::InstallStopSignals();
     const tdes::TrainResult r = tdes::RunTraining(options);
-    if (r.interrupted) return g_signal.load() == SIGTERM ? 143 : 130;
+    if (r.interrupted) return tdes::InterruptedExitCode();
     std::printf("%s: %s after %lld env steps, rolling success %.3f, checkpoint %s\n",
                 options.config.task.c_str(), tdes::StopReasonName(r.reason).c_str(),
                 static_cast<long long>(r.ppo_env_steps), r.rolling_success, r.checkpoint.c_str());

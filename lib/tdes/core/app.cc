@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -9,6 +11,15 @@
 
 namespace tdes {
 namespace {
+
+std::atomic<int> g_stop_signal{0};
+
+extern "C" void OnStopSignal(int sig) {
+  if (g_stop_signal.exchange(sig) != 0) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+}
 
 void PrintError(const CLI::App& app, const std::string& message) {
   std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), message.c_str());
@@ -39,6 +50,15 @@ int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& bod
     return kExitRuntime;
   }
 }
+
+void InstallStopSignals() {
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+}
+
+int StopSignal() { return g_stop_signal.load(); }
+
+int InterruptedExitCode() { return StopSignal() == SIGTERM ? 143 : 130; }
 
 void SetLogLevel(const std::string& level) {
   const auto parsed = spdlog::level::from_str(level);

@@ -19,6 +19,14 @@ inline constexpr int kExitUsage = 2;
 // exception to 1, each as one "<app>: error: ..." line on stderr.
 int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
+// Installs SIGINT / SIGTERM handlers that only request a graceful stop (the run finishes its
+// iteration and writes a checkpoint); a second signal kills at once.
+void InstallStopSignals();
+// The signal that requested a stop, or 0.
+int StopSignal();
+// The exit code of a run stopped by StopSignal(): 130 for SIGINT, 143 for SIGTERM.
+int InterruptedExitCode();
+
 // Sets spdlog's level from a name (trace, debug, info, warn, error, off); UsageError otherwise.
 void SetLogLevel(const std::string& level);
 
