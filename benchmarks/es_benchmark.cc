@@ -1,23 +1,48 @@
 // ES refiner costs per generation on Lift-Cube's actor (36 -> 256 -> 128 -> 64 -> 8, 51,144
-// parameters): noise throughput per law, the ES overhead (candidate construction, ranks,
-// gradient, update) and the rollout time of the same population, for 16 to 128 pairs and 1 or 2
-// threads. Run: es_benchmark --benchmark_counters_tabular=true
+// parameters; configs/lift_cube.yaml):
+//   BM_NoiseFill      noise throughput per law
+//   BM_Generation     one generation at 16 to 128 pairs: the rollout (episodes only) and the ES
+//                     overhead (pair construction, ranks, gradient, update) of the same
+//                     population, timed separately; overhead_fraction = overhead / rollout
+// Run: es_benchmark --benchmark_counters_tabular=true
+//
+// Speedup mode: `es_benchmark --generations G [--pairs M] [--threads T] [--reps R]` runs R
+// times G full refiner generations (PolicyFitness on lift_cube, rollout included) and prints
+// the wall seconds per generation of each repetition. Under `mpirun -np P` (TDES_WITH_MPI) the
+// population is split over the ranks as in tdes-refine; rank 0 prints.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "tdes/core/rng.h"
 #include "tdes/env/registry.h"
 #include "tdes/es/estimator.h"
+#include "tdes/es/mpi_communicator.h"
 #include "tdes/es/noise.h"
 #include "tdes/es/optimizer.h"
 #include "tdes/es/policy_fitness.h"
 #include "tdes/es/refiner.h"
 #include "tdes/nn/policy.h"
 
+#ifdef TDES_WITH_MPI
+#include <mpi.h>
+#endif
+
 namespace tdes {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 Policy LiftCubeActor() {
   const TaskSpec& spec = FindTask("lift_cube").spec;
@@ -25,6 +50,10 @@ Policy LiftCubeActor() {
   Rng rng(1);
   p.actor().Init(rng);
   return p;
+}
+
+std::vector<double> Parameters(const Policy& p) {
+  return {p.parameters().data(), p.parameters().data() + p.num_parameters()};
 }
 
 void BM_NoiseFill(benchmark::State& state) {
@@ -41,71 +70,127 @@ void BM_NoiseFill(benchmark::State& state) {
 }
 BENCHMARK(BM_NoiseFill)->DenseRange(0, 6);
 
-// everything a generation does besides the rollouts, for m pairs on t threads
-void BM_EsOverhead(benchmark::State& state) {
+// One generation of m pairs on one thread, split into its two parts. The rollout runs the 2m
+// episodes on candidates built beforehand; the overhead is everything else a generation does:
+// building the m pairs (as the fitness workers do), centered ranks, gradient, update.
+void BM_Generation(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
-  const int threads = static_cast<int>(state.range(1));
-  const Policy policy = LiftCubeActor();
-  std::vector<double> theta(policy.parameters().data(),
-                            policy.parameters().data() + policy.num_parameters());
-  const NoiseGenerator noise(1, PerturbationLaw(LawKind::kTriangular));
-  EsOptimizer opt({}, theta.size());
-  std::vector<double> fit(2 * m), scores(2 * m), w(m), g(theta.size()), up(theta.size());
-  std::vector<std::vector<double>> cand(threads, std::vector<double>(theta.size()));
-  Rng rng(2);
-  std::uint64_t gen = 0;
-  for (auto _ : state) {
-    // candidate construction, as the fitness workers do it
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-    for (int c = 0; c < 2 * m; ++c) {
-      const int t = omp_get_thread_num();
-      noise.Candidate(gen, c / 2, c % 2 ? -1.0 : 1.0, 0.0125, theta, cand[t]);
-      benchmark::DoNotOptimize(cand[t].data());
-    }
-    for (double& f : fit) f = rng.Normal();
-    CenteredRanks(fit, scores);
-    PairWeights(scores, w);
-    EstimateGradient(noise, gen, w, 0.0125, g, threads);
-    opt.Step(theta, g, up);
-    ++gen;
-  }
-  state.counters["pairs"] = m;
-  state.counters["threads"] = threads;
-}
-BENCHMARK(BM_EsOverhead)
-    ->ArgsProduct({{16, 32, 64, 128}, {1, 2}})
-    ->Unit(benchmark::kMillisecond);
-
-// the rollouts of one generation (2m candidates x 1 episode of 250 steps)
-void BM_Rollout(benchmark::State& state) {
-  const int m = static_cast<int>(state.range(0));
-  const int threads = static_cast<int>(state.range(1));
   const TaskEntry& task = FindTask("lift_cube");
   const SharedModel model = LoadTaskModel(task);
-  const Policy policy = LiftCubeActor();
-  std::vector<double> theta(policy.parameters().data(),
-                            policy.parameters().data() + policy.num_parameters());
-  PolicyFitness fitness(task, model, policy, {.seed = 1, .threads = threads});
+  const Policy actor = LiftCubeActor();
+  std::vector<double> theta = Parameters(actor);
+  const std::size_t d = theta.size();
   const NoiseGenerator noise(1, PerturbationLaw(LawKind::kTriangular));
-  std::vector<double> fit(2 * m);
-  std::int64_t steps = 0;
+  PolicyFitness fitness(task, model, actor, {.seed = 1, .threads = 1});
+  EsOptimizer opt({}, d);
+  std::vector<double> plus(d), minus(d), fit(2 * m), scores(2 * m), w(m), g(d), up(d);
+  std::vector<double> one(1);
+  double rollout = 0.0, overhead = 0.0;
   std::uint64_t gen = 0;
   for (auto _ : state) {
-    const Population pop{&noise, gen++, theta, 0.0125, m};
-    steps += fitness.Evaluate(pop, 0, 2 * m, fit);
+    const Population pop{&noise, gen, theta, 0.0125, m};
+    const auto t0 = Clock::now();
+    for (int i = 0; i < m; ++i) {
+      pop.Pair(i, plus, minus);
+      benchmark::DoNotOptimize(plus.data());
+      benchmark::DoNotOptimize(minus.data());
+    }
+    const auto t1 = Clock::now();
+    for (int i = 0; i < m; ++i) {
+      fit[2 * i] = fitness.EvaluateParameters(plus, gen);
+      fit[2 * i + 1] = fitness.EvaluateParameters(minus, gen);
+    }
+    const auto t2 = Clock::now();
+    CenteredRanks(fit, scores);
+    PairWeights(scores, w);
+    EstimateGradient(noise, gen, w, 0.0125, g, 1);
+    opt.Step(theta, g, up);
+    const auto t3 = Clock::now();
+    rollout += Seconds(t1, t2);
+    overhead += Seconds(t0, t1) + Seconds(t2, t3);
+    ++gen;
   }
+  const double n = static_cast<double>(state.iterations());
   state.counters["pairs"] = m;
-  state.counters["threads"] = threads;
-  state.counters["steps_per_second"] =
-      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["rollout_ms"] = 1e3 * rollout / n;
+  state.counters["overhead_ms"] = 1e3 * overhead / n;
+  state.counters["overhead_fraction"] = overhead / rollout;
 }
-BENCHMARK(BM_Rollout)
-    ->ArgsProduct({{16, 128}, {1, 2}})
+BENCHMARK(BM_Generation)
+    ->Arg(16)
+    ->Arg(32)
+    ->Arg(64)
+    ->Arg(128)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
+    ->Iterations(2)
     ->UseRealTime();
+
+// ---- speedup mode ----
+
+int IntFlag(int argc, char** argv, const char* name, int fallback) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], name) == 0) return std::atoi(argv[i + 1]);
+  }
+  return fallback;
+}
+
+int RunSpeedup(int argc, char** argv) {
+  const int generations = IntFlag(argc, argv, "--generations", 3);
+  const int pairs = IntFlag(argc, argv, "--pairs", 32);
+  const int threads = IntFlag(argc, argv, "--threads", 1);
+  const int reps = IntFlag(argc, argv, "--reps", 3);
+  std::unique_ptr<Communicator> comm;
+#ifdef TDES_WITH_MPI
+  comm = std::make_unique<MpiCommunicator>();
+#else
+  comm = std::make_unique<LocalCommunicator>();
+#endif
+  const TaskEntry& task = FindTask("lift_cube");
+  const SharedModel model = LoadTaskModel(task);
+  const Policy actor = LiftCubeActor();
+  PolicyFitness fitness(task, model, actor, {.seed = 1, .threads = threads});
+  RefinerOptions o;
+  o.pairs = pairs;
+  o.threads = threads;
+  o.seed = 1;
+  if (comm->rank() == 0) {
+    std::printf("lift_cube actor %d parameters, %d pairs, %d ranks x %d threads, %d generations\n",
+                actor.num_parameters(), pairs, comm->size(), threads, generations);
+  }
+  for (int r = 0; r < reps; ++r) {
+    Refiner refiner(o, Parameters(actor), fitness, comm.get());
+    comm->Barrier();
+    const auto t0 = Clock::now();
+    for (int t = 0; t < generations; ++t) refiner.Step();
+    comm->Barrier();
+    const double s = Seconds(t0, Clock::now()) / generations;
+    if (comm->rank() == 0) {
+      std::printf("rep %d: %.3f s/generation, %.0f env steps/s\n", r, s,
+                  static_cast<double>(refiner.env_steps()) / (s * generations));
+    }
+  }
+  return 0;
+}
 
 }  // namespace
 }  // namespace tdes
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--generations") == 0) {
+#ifdef TDES_WITH_MPI
+      MPI_Init(&argc, &argv);
+      const int rc = tdes::RunSpeedup(argc, argv);
+      MPI_Finalize();
+      return rc;
+#else
+      return tdes::RunSpeedup(argc, argv);
+#endif
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

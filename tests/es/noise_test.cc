@@ -22,6 +22,37 @@ TEST(Philox, KnownAnswers) {
             (PhiloxCounter{0xd16cfe09u, 0x94fdccebu, 0x5001e420u, 0x24126ea1u}));
 }
 
+TEST(Philox, BatchMatchesOneBlockAtATime) {
+  std::uint32_t x[4][8];
+  const PhiloxKey key{0xa4093822u, 0x299f31d0u};
+  Philox4x32Batch<8>(0xfffffffcu, 7, 9, 11, key, x);  // the first word wraps within the batch
+  for (std::uint32_t l = 0; l < 8; ++l) {
+    const PhiloxCounter one = Philox4x32({0xfffffffcu + l, 7, 9, 11}, key);
+    for (int w = 0; w < 4; ++w) EXPECT_EQ(x[w][l], one[w]) << l;
+  }
+}
+
+TEST(NoiseGenerator, OddOffsetsAndPairsMatchWholeFills) {
+  for (const auto& name : PerturbationLaw::Names()) {
+    const NoiseGenerator noise(5, PerturbationLaw::FromName(name));
+    std::vector<double> whole(101), center(101), plus(101), minus(101), a(101), b(101);
+    noise.Fill(2, 3, 0, whole);
+    for (std::size_t begin : {1, 15, 16, 17, 33}) {
+      for (std::size_t len : {0, 1, 2, 3, 17, 50}) {
+        std::vector<double> part(len);
+        noise.Fill(2, 3, begin, part);
+        for (std::size_t j = 0; j < len; ++j) EXPECT_EQ(part[j], whole[begin + j]) << name;
+      }
+    }
+    for (int j = 0; j < 101; ++j) center[j] = 0.1 * j;
+    noise.Pair(2, 3, 0.3, center, plus, minus);
+    noise.Candidate(2, 3, 1.0, 0.3, center, a);
+    noise.Candidate(2, 3, -1.0, 0.3, center, b);
+    EXPECT_EQ(plus, a) << name;
+    EXPECT_EQ(minus, b) << name;
+  }
+}
+
 TEST(NoiseGenerator, RandomAccessMatchesBlockFills) {
   for (const auto& name : PerturbationLaw::Names()) {
     const NoiseGenerator noise(11, PerturbationLaw::FromName(name));

@@ -12,7 +12,7 @@ namespace tdes {
 
 struct PolicyFitness::Worker {
   std::unique_ptr<MjEnv> env;
-  Policy policy;
+  Policy policy, minus;  // the pair's two candidates (policy alone for one parameter vector)
   PolicyBuffers buffers;
   RowMatrix obs, action;
 };
@@ -36,6 +36,7 @@ PolicyFitness::PolicyFitness(const TaskEntry& task, SharedModel model, const Pol
     auto w = std::make_unique<Worker>();
     w->env = task.make(model);
     w->policy = policy;
+    w->minus = policy;
     w->obs = RowMatrix::Zero(1, spec_.obs_dim);
     w->action = RowMatrix::Zero(1, spec_.action_dim);
     workers_.push_back(std::move(w));
@@ -49,8 +50,8 @@ std::int64_t PolicyFitness::MaxSteps(int candidates) const {
          spec_.episode_steps;
 }
 
-void PolicyFitness::RunEpisode(Worker& w, std::uint64_t generation, int episode, double& ret,
-                               std::int64_t& steps) const {
+void PolicyFitness::RunEpisode(Worker& w, Policy& policy, std::uint64_t generation, int episode,
+                               double& ret, std::int64_t& steps) const {
   // the episode's key is shared by every candidate of the generation (common random numbers)
   const std::uint64_t gen_key = StreamSeed(options_.seed, Stream::kEsActions, generation);
   w.env->Seed(StreamSeed(gen_key, Stream::kEnv, static_cast<std::uint64_t>(episode)));
@@ -63,7 +64,7 @@ void PolicyFitness::RunEpisode(Worker& w, std::uint64_t generation, int episode,
   steps = 0;
   for (;;) {
     w.env->Observe({w.obs.data(), od});
-    w.policy.Sample(w.obs, w.action, action_rng, w.buffers, options_.action_std);
+    policy.Sample(w.obs, w.action, action_rng, w.buffers, options_.action_std);
     const StepOutcome out = w.env->Step({w.action.data(), ad});
     ++steps;
     if (out.unstable) break;
@@ -76,23 +77,33 @@ void PolicyFitness::RunEpisode(Worker& w, std::uint64_t generation, int episode,
 std::int64_t PolicyFitness::Evaluate(const Population& pop, int begin, int end,
                                      std::span<double> fitness) {
   const int e_count = options_.episodes_per_candidate;
-  const int items = (end - begin) * e_count;
-  returns_.assign(items, 0.0);
-  steps_.assign(items, 0);
+  // work items are (pair, episode): a worker builds both candidates of a pair from one pass
+  // over its noise and runs episode e of each, so u_i is generated once per worker and pair
+  const int first_pair = begin / 2;
+  const int pair_end = (end + 1) / 2;
+  const int items = (pair_end - first_pair) * e_count;
+  returns_.assign(static_cast<std::size_t>(end - begin) * e_count, 0.0);
+  steps_.assign(returns_.size(), 0);
   const int threads = std::min(options_.threads, std::max(items, 1));
+  const auto dim = static_cast<std::size_t>(workers_[0]->policy.num_parameters());
 #pragma omp parallel num_threads(threads)
   {
     Worker& w = *workers_[omp_get_thread_num()];
     int loaded = -1;
 #pragma omp for schedule(dynamic, 1)
     for (int k = 0; k < items; ++k) {
-      const int c = begin + k / e_count;
-      if (c != loaded) {
-        pop.Candidate(c, {w.policy.parameters().data(),
-                          static_cast<std::size_t>(w.policy.num_parameters())});
-        loaded = c;
+      const int i = first_pair + k / e_count;
+      const int e = k % e_count;
+      if (i != loaded) {
+        pop.Pair(i, {w.policy.parameters().data(), dim}, {w.minus.parameters().data(), dim});
+        loaded = i;
       }
-      RunEpisode(w, pop.generation, k % e_count, returns_[k], steps_[k]);
+      for (int c = 2 * i; c < 2 * i + 2; ++c) {
+        if (c < begin || c >= end) continue;
+        const std::size_t slot = static_cast<std::size_t>(c - begin) * e_count + e;
+        RunEpisode(w, c % 2 == 0 ? w.policy : w.minus, pop.generation, e, returns_[slot],
+                   steps_[slot]);
+      }
     }
   }
   std::int64_t total = 0;
@@ -116,7 +127,7 @@ double PolicyFitness::EvaluateParameters(std::span<const double> params,
   for (int e = 0; e < options_.episodes_per_candidate; ++e) {
     double ret = 0.0;
     std::int64_t steps = 0;
-    RunEpisode(w, generation, e, ret, steps);
+    RunEpisode(w, w.policy, generation, e, ret, steps);
     sum += ret;
   }
   return sum / options_.episodes_per_candidate;

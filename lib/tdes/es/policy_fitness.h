@@ -8,9 +8,10 @@
 // 2m candidates are ranked on identical conditions and s+ - s- measures the perturbation, not
 // the luck of the start state. Different generations see different episodes.
 //
-// Threading: (candidate, episode) items are spread over OpenMP threads, one MjEnv, policy copy
-// and buffers per thread; each item depends only on its key, and fitnesses are averaged in
-// episode order, so results are identical for any thread count. An unstable step ends the
+// Threading: (pair, episode) items are spread over OpenMP threads, one MjEnv, two policy copies
+// (the pair's + and - candidates, built from one pass over its noise) and buffers per thread;
+// each item depends only on its key, and fitnesses are averaged in episode order, so results
+// are identical for any thread count. An unstable step ends the
 // episode with reward 0 for that step (as VecEnv does).
 #pragma once
 
@@ -48,7 +49,7 @@ class PolicyFitness : public FitnessFunction {
  private:
   struct Worker;
   // one episode of key (generation, episode) with the worker's current parameters
-  void RunEpisode(Worker& w, std::uint64_t generation, int episode, double& ret,
+  void RunEpisode(Worker& w, Policy& policy, std::uint64_t generation, int episode, double& ret,
                   std::int64_t& steps) const;
 
   TaskSpec spec_;

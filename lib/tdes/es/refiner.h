@@ -56,6 +56,10 @@ struct Population {
     noise->Candidate(generation, static_cast<std::uint64_t>(c / 2), c % 2 == 0 ? 1.0 : -1.0, sigma,
                      center, out);
   }
+  // candidates 2i and 2i + 1 from one pass over u_i
+  void Pair(int i, std::span<double> plus, std::span<double> minus) const {
+    noise->Pair(generation, static_cast<std::uint64_t>(i), sigma, center, plus, minus);
+  }
 };
 
 class FitnessFunction {
