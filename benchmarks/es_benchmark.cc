@@ -8,8 +8,8 @@
 //
 // Speedup mode: `es_benchmark --generations G [--pairs M] [--threads T] [--reps R]` runs R
 // times G full refiner generations (PolicyFitness on lift_cube, rollout included) and prints
-// the wall seconds per generation of each repetition. Under `mpirun -np P` (TDES_WITH_MPI) the
-// population is split over the ranks as in tdes-refine; rank 0 prints.
+// the wall and CPU seconds per generation of each repetition. Under `mpirun -np P`
+// (TDES_WITH_MPI) the population is split over the ranks as in tdes-refine; rank 0 prints.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,6 +43,12 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 Policy LiftCubeActor() {
@@ -161,12 +168,19 @@ int RunSpeedup(int argc, char** argv) {
     Refiner refiner(o, Parameters(actor), fitness, comm.get());
     comm->Barrier();
     const auto t0 = Clock::now();
+    const double cpu0 = ProcessCpuSeconds();
     for (int t = 0; t < generations; ++t) refiner.Step();
+    const double cpu = ProcessCpuSeconds() - cpu0;
     comm->Barrier();
     const double s = Seconds(t0, Clock::now()) / generations;
+    // CPU seconds of every rank: cpu / wall is how many cores the run actually got
+    const double cpu_all =
+        1e-6 * static_cast<double>(comm->AllSum(static_cast<std::int64_t>(1e6 * cpu))) /
+        generations;
     if (comm->rank() == 0) {
-      std::printf("rep %d: %.3f s/generation, %.0f env steps/s\n", r, s,
-                  static_cast<double>(refiner.env_steps()) / (s * generations));
+      std::printf("rep %d: %.3f s/generation, %.0f env steps/s, %.3f CPU s/generation (%.2f cores)\n",
+                  r, s, static_cast<double>(refiner.env_steps()) / (s * generations), cpu_all,
+                  cpu_all / s);
     }
   }
   return 0;

@@ -273,6 +273,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
               ctx, n, p,
               {{"method", [&](const YAML::Node& v, const std::string& q) { e.method = ReadChoice(ctx, v, q, kEsMethods); }},
                {"beta", [&](const YAML::Node& v, const std::string& q) { e.beta = Positive(ctx, v, q); }},
+               {"truncated_std", [&](const YAML::Node& v, const std::string& q) { e.truncated_std = Positive(ctx, v, q); }},
                {"sigma", [&](const YAML::Node& v, const std::string& q) { e.sigma = Positive(ctx, v, q); }},
                {"sigma_decay", [&](const YAML::Node& v, const std::string& q) { e.sigma_decay = HalfOpenUnit(ctx, v, q); }},
                {"sigma_min", [&](const YAML::Node& v, const std::string& q) { e.sigma_min = Positive(ctx, v, q); sigma_min_node = v; }},
@@ -435,6 +436,7 @@ std::string ConfigToYaml(const Config& c) {
   o << "es:\n";
   Line(o, 2, "method", e.method);
   Line(o, 2, "beta", Num(e.beta));
+  Line(o, 2, "truncated_std", Num(e.truncated_std));
   Line(o, 2, "sigma", Num(e.sigma));
   Line(o, 2, "sigma_decay", Num(e.sigma_decay));
   Line(o, 2, "sigma_min", Num(e.sigma_min));
@@ -494,6 +496,7 @@ nlohmann::json ConfigToJson(const Config& c) {
       {"es",
        {{"method", e.method},
         {"beta", e.beta},
+        {"truncated_std", e.truncated_std},
         {"sigma", e.sigma},
         {"sigma_decay", e.sigma_decay},
         {"sigma_min", e.sigma_min},

@@ -65,6 +65,7 @@ struct EsConfig {
   // tdes | gaussian | gaussian_matched | uniform | truncated_gaussian | beta | raised_cosine
   std::string method = "tdes";
   double beta = 2.0;  // shape of the symmetric Beta(beta, beta) law on [-1, 1] (method beta)
+  double truncated_std = 0.5;  // std of the normal before truncation to [-1, 1] (truncated_gaussian)
   double sigma = 0.0125;
   double sigma_decay = 0.99;
   double sigma_min = 1.0e-3;

@@ -1,6 +1,5 @@
 #include "tdes/es/refine_run.h"
 
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -11,6 +10,7 @@
 #include <memory>
 
 #include "tdes/core/error.h"
+#include "tdes/core/run_folder.h"
 #include "tdes/env/registry.h"
 #include "tdes/es/policy_fitness.h"
 #include "tdes/eval/evaluate.h"
@@ -30,61 +30,6 @@ std::string Join(const std::vector<int>& v) {
 }
 
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-
-// same rules as tdes-train's run folders
-void CheckFolder(const fs::path& out, bool resume, bool force) {
-  if (resume && force) throw UsageError("--resume and --force exclude each other");
-  if (resume) {
-    if (!fs::exists(out / "checkpoints" / "latest.ckpt")) {
-      throw UsageError("--resume: " + (out / "checkpoints" / "latest.ckpt").string() +
-                       " does not exist (nothing to resume)");
-    }
-    return;
-  }
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw UsageError(out.string() + " exists and is not a folder");
-  }
-  if (fs::exists(out) && !fs::is_empty(out) && !force) {
-    throw UsageError("run folder " + out.string() +
-                     " already exists (use --resume to continue it or --force to overwrite it)");
-  }
-}
-
-// keeps metrics lines of generations < next (a crashed run may have logged past its checkpoint)
-double TruncateMetrics(const fs::path& file, std::int64_t next) {
-  std::ifstream in(file);
-  std::string text, line;
-  double wall = 0.0;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    json j;
-    try {
-      j = json::parse(line);
-    } catch (const json::exception&) {
-      break;
-    }
-    if (!j.contains("generation") || j["generation"].get<std::int64_t>() >= next) break;
-    if (j.contains("wall_seconds") && j["wall_seconds"].is_number()) wall = j["wall_seconds"];
-    text += line + "\n";
-  }
-  in.close();
-  WriteFileAtomic(file, text);
-  return wall;
-}
-
-class LogFile {
- public:
-  explicit LogFile(const fs::path& path)
-      : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path.string())) {
-    spdlog::default_logger()->sinks().push_back(sink_);
-  }
-  ~LogFile() { std::erase(spdlog::default_logger()->sinks(), sink_); }
-  LogFile(const LogFile&) = delete;
-  LogFile& operator=(const LogFile&) = delete;
-
- private:
-  spdlog::sink_ptr sink_;
-};
 
 PolicyFitnessOptions FitnessOptions(const Config& cfg) {
   PolicyFitnessOptions f;
@@ -131,11 +76,16 @@ CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Polic
 
 }  // namespace
 
-RefinerOptions RefinerOptionsFromConfig(const Config& cfg) {
-  RefinerOptions o;
+LawParams LawParamsFromConfig(const Config& cfg) {
   LawParams params;
   params.beta_alpha = cfg.es.beta;
-  o.law = PerturbationLaw::FromName(cfg.es.method, params);
+  params.truncated_std = cfg.es.truncated_std;
+  return params;
+}
+
+RefinerOptions RefinerOptionsFromConfig(const Config& cfg) {
+  RefinerOptions o;
+  o.law = PerturbationLaw::FromName(cfg.es.method, LawParamsFromConfig(cfg));
   o.seed = cfg.seed;
   o.pairs = cfg.es.pairs;
   o.sigma = cfg.es.sigma;
@@ -181,7 +131,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
   LocalCommunicator local;
   if (comm == nullptr) comm = &local;
   const bool root = comm->rank() == 0;
-  CheckFolder(o.out, o.resume, o.force);
+  CheckRunFolder(o.out, o.resume, o.force);
   const fs::path ckpt_dir = o.out / "checkpoints";
   const fs::path latest = ckpt_dir / "latest.ckpt";
   const RefinerOptions ropt_base = RefinerOptionsFromConfig(cfg);
@@ -220,13 +170,11 @@ RefineResult RunRefinement(const RefineOptions& o) {
                              policy.parameters().data() + policy.num_parameters());
   Refiner refiner(ropt, theta0, fitness, comm);
 
-  std::unique_ptr<LogFile> log_file;
+  std::unique_ptr<RunLogFile> log_file;
   double wall_offset = 0.0;
   if (root) {
-    if (!o.resume && o.force && fs::exists(o.out)) fs::remove_all(o.out);
-    fs::create_directories(ckpt_dir);
-    log_file = std::make_unique<LogFile>(o.out / "refine.log");
-    WriteFileAtomic(o.out / "config.yaml", ConfigToYaml(cfg));
+    PrepareRunFolder(o.out, cfg, o.resume, o.force);
+    log_file = std::make_unique<RunLogFile>(o.out / "refine.log");
   }
   comm->Barrier();
   if (o.resume) {
@@ -239,7 +187,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
     s.optimizer = OptimizerStateFromJson(es.at("optimizer"), latest.string() + ": state.es.optimizer");
     refiner.Restore(s);
     if (root) {
-      wall_offset = TruncateMetrics(o.out / "metrics.jsonl", refiner.generation());
+      wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "generation", refiner.generation());
       spdlog::info("resumed {} at generation {} ({} refinement env steps)", latest.string(),
                    refiner.generation(), refiner.env_steps());
     }
@@ -425,9 +373,8 @@ json DiagnoseVariance(const Config& cfg, const Checkpoint& ckpt, const std::stri
   std::vector<double> fit(2 * m), scores(2 * m), w(m);
   std::vector<std::vector<double>> g(estimates, std::vector<double>(d));
   for (const std::string& law_name : PerturbationLaw::Names()) {
-    LawParams params;
-    params.beta_alpha = cfg.es.beta;
-    const NoiseGenerator noise(base.seed, PerturbationLaw::FromName(law_name, params));
+    const NoiseGenerator noise(base.seed,
+                               PerturbationLaw::FromName(law_name, LawParamsFromConfig(cfg)));
     for (int k = 0; k < estimates; ++k) {
       Population pop{&noise, static_cast<std::uint64_t>(k), theta, base.sigma, m};
       fitness.Evaluate(pop, 0, 2 * m, fit);
@@ -478,7 +425,7 @@ json DiagnoseVariance(const Config& cfg, const Checkpoint& ckpt, const std::stri
           {"episodes_per_candidate", cfg.es.episodes_per_candidate},
           {"action_std", cfg.es.action_std},
           {"beta_alpha", cfg.es.beta},
-          {"truncated_std", LawParams{}.truncated_std},
+          {"truncated_std", cfg.es.truncated_std},
           {"laws", laws}};
 }
 

@@ -57,6 +57,8 @@ struct RefineResult {
   std::filesystem::path checkpoint;
 };
 
+// The law parameters of a config (es.beta, es.truncated_std).
+LawParams LawParamsFromConfig(const Config& config);
 // The refiner settings of a config (law, schedule, optimizer, pairs, threads, seed).
 RefinerOptions RefinerOptionsFromConfig(const Config& config);
 // UsageError when the checkpoint is for another task or has other network shapes than the

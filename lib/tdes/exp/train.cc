@@ -1,6 +1,5 @@
 #include "tdes/exp/train.h"
 
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -11,6 +10,7 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/core/run_folder.h"
 #include "tdes/rl/ppo.h"
 
 namespace tdes {
@@ -64,31 +64,6 @@ json MetricsLine(const PpoIterationStats& s, const HandoffTracker& h, double wal
           {"wall_seconds", wall}};
 }
 
-// keeps the lines of iterations <= last (a crashed run may have logged past its checkpoint);
-// returns the wall time of the last kept line
-double TruncateMetrics(const fs::path& file, std::int64_t last) {
-  std::ifstream in(file);
-  std::vector<std::string> keep;
-  double wall = 0.0;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty()) continue;
-    json j;
-    try {
-      j = json::parse(line);
-    } catch (const json::exception&) {
-      break;  // a torn last line
-    }
-    if (!j.contains("iteration") || j["iteration"].get<std::int64_t>() > last) break;
-    if (j.contains("wall_seconds") && j["wall_seconds"].is_number()) wall = j["wall_seconds"].get<double>();
-    keep.push_back(line);
-  }
-  in.close();
-  std::string text;
-  for (const auto& l : keep) text += l + "\n";
-  WriteFileAtomic(file, text);
-  return wall;
-}
-
 std::string Fixed(double x, int digits) {
   if (!std::isfinite(x)) return "-";
   char buf[64];
@@ -104,23 +79,6 @@ std::string Duration(double s) {
   return buf;
 }
 
-class LogFile {
- public:
-  explicit LogFile(const fs::path& path) {
-    sink_ = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path.string());
-    spdlog::default_logger()->sinks().push_back(sink_);
-  }
-  ~LogFile() {
-    auto& sinks = spdlog::default_logger()->sinks();
-    std::erase(sinks, sink_);
-  }
-  LogFile(const LogFile&) = delete;
-  LogFile& operator=(const LogFile&) = delete;
-
- private:
-  spdlog::sink_ptr sink_;
-};
-
 }  // namespace
 
 std::string ResumeIncompatibility(const Config& stored, const Config& requested) {
@@ -130,23 +88,6 @@ std::string ResumeIncompatibility(const Config& stored, const Config& requested)
     b.erase(free_key);
   }
   return FirstDifference(a, b, "");
-}
-
-void CheckRunFolder(const fs::path& out, bool resume, bool force) {
-  if (resume && force) throw UsageError("--resume and --force exclude each other");
-  const bool exists = fs::exists(out);
-  if (resume) {
-    if (!fs::exists(out / "checkpoints" / "latest.ckpt")) {
-      throw UsageError("--resume: " + (out / "checkpoints" / "latest.ckpt").string() +
-                       " does not exist (nothing to resume)");
-    }
-    return;
-  }
-  if (exists && !fs::is_directory(out)) throw UsageError(out.string() + " exists and is not a folder");
-  if (exists && !fs::is_empty(out) && !force) {
-    throw UsageError("run folder " + out.string() +
-                     " already exists (use --resume to continue it or --force to overwrite it)");
-  }
 }
 
 TrainResult RunTraining(const TrainOptions& o) {
@@ -177,19 +118,16 @@ TrainResult RunTraining(const TrainOptions& o) {
       spdlog::warn("resuming with threads {} (the run used {}): results stay valid but are not "
                    "bit-identical to an uninterrupted run", cfg.threads, stored.threads);
     }
-  } else if (o.force && fs::exists(o.out)) {
-    fs::remove_all(o.out);
   }
-  fs::create_directories(ckpt_dir);
-  LogFile log_file(o.out / "train.log");
-  WriteFileAtomic(o.out / "config.yaml", ConfigToYaml(cfg));
+  PrepareRunFolder(o.out, cfg, o.resume, o.force);
+  RunLogFile log_file(o.out / "train.log");
 
   PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
   double wall_offset = 0.0;
   if (o.resume) {
     trainer.Restore(resume_from);
     if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
-    wall_offset = TruncateMetrics(o.out / "metrics.jsonl", trainer.iteration());
+    wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
     spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
                  trainer.env_steps());
   } else {

@@ -1,0 +1,70 @@
+// es.truncated_std: validated like es.beta, and the law tdes-refine samples (--sample-noise,
+// --diagnose-variance, refinement) has the variance of the configured std.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "tdes/core/config.h"
+#include "tdes/core/error.h"
+#include "tdes/es/refine_run.h"
+
+namespace tdes {
+namespace {
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseConfig(yaml, "test.yaml");
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RefineConfig, TruncatedStdMustBePositiveAndFinite) {
+  for (const char* bad : {"0", "-0.5", ".inf", ".nan", "wide"}) {
+    const std::string err =
+        ErrorOf(std::string("task: reach\nes: {truncated_std: ") + bad + "}\n");
+    EXPECT_NE(err.find("es.truncated_std"), std::string::npos) << bad << ": " << err;
+  }
+  EXPECT_EQ(ErrorOf("task: reach\nes: {method: truncated_gaussian, truncated_std: 0.25}\n"), "");
+}
+
+TEST(RefineConfig, TruncatedStdRoundTripsAndReachesTheLaw) {
+  const Config c = ParseConfig("task: reach\nes: {truncated_std: 0.3}\n", "test.yaml");
+  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "back.yaml").es.truncated_std, 0.3);
+  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "back.json").es.truncated_std, 0.3);
+  EXPECT_EQ(LawParamsFromConfig(c).truncated_std, 0.3);
+  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.truncated_std, 0.5);
+}
+
+TEST(RefineConfig, SampledVarianceFollowsTruncatedStd) {
+  const int n = 200000;
+  double previous = 0.0;
+  for (const char* s : {"0.2", "0.5", "1.0", "4.0"}) {
+    const Config c = ParseConfig(std::string("task: reach\nes: {method: truncated_gaussian, "
+                                             "sigma: 0.5, sigma_min: 0.001, truncated_std: ") +
+                                     s + "}\n",
+                                 "test.yaml");
+    const std::vector<double> x = SampleNoise(c, n);  // sigma * u
+    double sum = 0.0, sq = 0.0;
+    for (double v : x) {
+      sum += v;
+      sq += v * v;
+    }
+    const double mean = sum / n;
+    const double var = (sq / n - mean * mean) / (0.5 * 0.5);
+    const PerturbationLaw law(LawKind::kTruncatedGaussian,
+                              {.truncated_std = std::stod(s)});
+    // the sample variance of a bounded law has relative error about sqrt(2 / n) or less
+    EXPECT_NEAR(var, law.Variance(), 0.02 * law.Variance()) << s;
+    EXPECT_GT(var, previous) << s;  // wider normal, wider truncated law
+    previous = var;
+  }
+  // s = 4 is close to uniform (variance 1/3), s = 0.2 close to N(0, 0.04)
+  EXPECT_NEAR(previous, 1.0 / 3.0, 0.03);
+}
+
+}  // namespace
+}  // namespace tdes
