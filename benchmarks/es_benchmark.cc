@@ -141,6 +141,26 @@ int IntFlag(int argc, char** argv, const char* name, int fallback) {
   return fallback;
 }
 
+// PolicyFitness with the wall and CPU time of this process's share of the rollouts
+class TimedFitness : public FitnessFunction {
+ public:
+  explicit TimedFitness(PolicyFitness& inner) : inner_(inner) {}
+  std::int64_t Evaluate(const Population& pop, int begin, int end,
+                        std::span<double> fitness) override {
+    const auto t0 = Clock::now();
+    const double c0 = ProcessCpuSeconds();
+    const std::int64_t steps = inner_.Evaluate(pop, begin, end, fitness);
+    wall += Seconds(t0, Clock::now());
+    cpu += ProcessCpuSeconds() - c0;
+    return steps;
+  }
+  std::int64_t MaxSteps(int candidates) const override { return inner_.MaxSteps(candidates); }
+  double wall = 0.0, cpu = 0.0;
+
+ private:
+  PolicyFitness& inner_;
+};
+
 int RunSpeedup(int argc, char** argv) {
   const int generations = IntFlag(argc, argv, "--generations", 3);
   const int pairs = IntFlag(argc, argv, "--pairs", 32);
@@ -155,7 +175,8 @@ int RunSpeedup(int argc, char** argv) {
   const TaskEntry& task = FindTask("lift_cube");
   const SharedModel model = LoadTaskModel(task);
   const Policy actor = LiftCubeActor();
-  PolicyFitness fitness(task, model, actor, {.seed = 1, .threads = threads});
+  PolicyFitness rollouts(task, model, actor, {.seed = 1, .threads = threads});
+  TimedFitness fitness(rollouts);
   RefinerOptions o;
   o.pairs = pairs;
   o.threads = threads;
@@ -166,6 +187,7 @@ int RunSpeedup(int argc, char** argv) {
   }
   for (int r = 0; r < reps; ++r) {
     Refiner refiner(o, Parameters(actor), fitness, comm.get());
+    fitness.wall = fitness.cpu = 0.0;
     comm->Barrier();
     const auto t0 = Clock::now();
     const double cpu0 = ProcessCpuSeconds();
@@ -181,6 +203,17 @@ int RunSpeedup(int argc, char** argv) {
       std::printf("rep %d: %.3f s/generation, %.0f env steps/s, %.3f CPU s/generation (%.2f cores)\n",
                   r, s, static_cast<double>(refiner.env_steps()) / (s * generations), cpu_all,
                   cpu_all / s);
+    }
+    // per rank: the time in its rollouts and in the rest of the generation (ES overhead and
+    // waiting for the other ranks), which shows load imbalance and serial parts
+    for (int k = 0; k < comm->size(); ++k) {
+      if (k == comm->rank()) {
+        std::printf("  rank %d: rollouts %.3f s (%.3f CPU s), rest %.3f s (%.3f CPU s) per generation\n",
+                    k, fitness.wall / generations, fitness.cpu / generations,
+                    s - fitness.wall / generations, (cpu - fitness.cpu) / generations);
+        std::fflush(stdout);
+      }
+      comm->Barrier();
     }
   }
   return 0;

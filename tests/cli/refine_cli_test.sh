@@ -32,6 +32,7 @@ expect_usage sigma0 "${common[@]}" --set es.sigma=0
 expect_usage decay "${common[@]}" --set es.sigma_decay=1.5
 expect_usage sigma_min "${common[@]}" --set es.sigma_min=0.5
 expect_usage pairs "${common[@]}" --set es.pairs=0
+expect_usage truncated_std "${common[@]}" --set es.truncated_std=0
 expect_usage method "${common[@]}" --method cauchy
 expect_usage shapes "${common[@]}" --set 'ppo.actor.hidden=[16]'
 expect_usage task "${common[@]}" --set task=lift_cube
@@ -50,6 +51,15 @@ assert abs(var / (0.01 / 6) - 1) < 0.15, var
 PY
 "$refine" --sample-noise 500 --set es.method=gaussian --set es.sigma=1 > "$work/g.txt" || fail "sample-noise gaussian"
 [ "$(wc -l < "$work/g.txt")" -eq 500 ] || fail "gaussian draws"
+# es.truncated_std reaches the sampler: a wide normal truncated to [-1, 1] is nearly uniform
+"$refine" --sample-noise 4000 --set es.method=truncated_gaussian --set es.truncated_std=4 \
+  --set es.sigma=1 > "$work/tg.txt" || fail "sample-noise truncated_gaussian"
+$py - "$work/tg.txt" <<'PY' || fail "truncated_gaussian variance follows es.truncated_std"
+import sys
+x = [float(l) for l in open(sys.argv[1])]
+var = sum(v * v for v in x) / len(x)
+assert abs(var - 0.3306) < 0.02, var  # s = 4: s^2 (1 - 2 b phi(b) / (2 Phi(b) - 1)), b = 1/4
+PY
 
 # a small refinement: 4 generations of 4 pairs x 1 episode x 250 steps
 gen_steps=$((2 * 4 * 250))
@@ -113,11 +123,12 @@ PY
 
 # the variance diagnostic
 "$refine" --config "$cfg" --from "$ckpt" --diagnose-variance 3 --set es.pairs=2 --threads 2 \
-  --json "$work/diag.json" > /dev/null 2>&1 || fail "diagnose-variance"
+  --set es.truncated_std=0.3 --json "$work/diag.json" > /dev/null 2>&1 || fail "diagnose-variance"
 $py - "$work/diag.json" <<'PY' || fail "diagnostic JSON"
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["format"] == "tdes-variance-diagnostic" and d["estimates"] == 3
+assert d["truncated_std"] == 0.3, d["truncated_std"]
 for law in ["triangular", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta", "raised_cosine"]:
     e = d["laws"][law]
     for k in ["mean_variance", "reduction_vs_gaussian", "reduction_vs_gaussian_matched", "cosine"]: assert k in e
