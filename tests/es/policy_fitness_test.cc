@@ -57,6 +57,25 @@ TEST(PolicyFitness, IdenticalForAnyThreadCountAndCountsEverySteps) {
   EXPECT_NE(fit[0][0], fit[0][1]);
 }
 
+TEST(PolicyFitness, PairItemsScoreEachCandidateAndOddRanges) {
+  ReachFixture f;
+  const Policy policy = SmallReachPolicy(3);
+  const std::vector<double> theta = Params(policy);
+  const NoiseGenerator noise(6, PerturbationLaw(LawKind::kTriangular));
+  const Population pop{&noise, 1, theta, 0.05, 2};
+  PolicyFitness fitness(f.task, f.model, policy, {.seed = 4, .threads = 2});
+  std::vector<double> all(4), odd(3), x(theta.size());
+  fitness.Evaluate(pop, 0, 4, all);
+  // each fitness is that of its own candidate (theta + sigma u for even c, minus for odd c)
+  for (int c = 0; c < 4; ++c) {
+    pop.Candidate(c, x);
+    EXPECT_EQ(all[c], fitness.EvaluateParameters(x, 1)) << c;
+  }
+  // a range starting at a minus candidate (half a pair)
+  fitness.Evaluate(pop, 1, 4, odd);
+  for (int c = 1; c < 4; ++c) EXPECT_EQ(odd[c - 1], all[c]) << c;
+}
+
 TEST(PolicyFitness, CommonRandomNumbersWithinAGenerationOnly) {
   ReachFixture f;
   const Policy policy = SmallReachPolicy(2);
