@@ -16,7 +16,9 @@
 // triangular law moves six times less than the Gaussian one.
 //
 // Every sampler maps a short sequence of uniform pairs (one per attempt; rejection samplers
-// may use several) to one draw, so draws can be regenerated from a counter-based source.
+// may use several) to one draw, so draws can be regenerated from a counter-based source. The
+// ES noise generator has its own faster path for the triangular law (two coordinates per
+// Philox block, noise.h); Sample's triangular case is the same law from 53-bit uniforms.
 #pragma once
 
 #include <cmath>
