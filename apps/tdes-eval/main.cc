@@ -46,10 +46,11 @@ struct PolicyArgs {
   bool stochastic = false;
   int episodes = 100;
   std::uint64_t seed = 1000000;
+  bool episodes_given = false, seed_given = false;
   int threads = 0;
 };
 
-int RunPolicy(const PolicyArgs& a) {
+int RunPolicy(PolicyArgs a) {
   if (a.episodes <= 0) {
     throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
   }
@@ -63,6 +64,10 @@ int RunPolicy(const PolicyArgs& a) {
   if (!a.checkpoint.empty()) {
     // the checkpoint's own policy: deterministic mean actions unless --stochastic
     const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(a.checkpoint, a.task);
+    // the run's own eval settings (eval.episodes, eval.seed) unless the command line says otherwise
+    const nlohmann::json eval = ckpt.config.value("eval", nlohmann::json::object());
+    if (!a.episodes_given) a.episodes = eval.value("episodes", a.episodes);
+    if (!a.seed_given) a.seed = eval.value("seed", a.seed);
     task_name = ckpt.task;
     ckpt_obs_dim = ckpt.obs_dim;
     ckpt_action_dim = ckpt.action_dim;
@@ -134,8 +139,10 @@ int main(int argc, char** argv) {
   policy->add_option("--checkpoint", pa.checkpoint, "evaluate a checkpoint's policy");
   policy->add_flag("--stochastic", pa.stochastic,
                    "with --checkpoint: sample actions from the policy's Gaussian (default: mean)");
-  policy->add_option("--episodes", pa.episodes, "number of episodes")->default_val(100);
-  policy->add_option("--seed", pa.seed, "evaluation seed")->default_val(1000000);
+  policy->add_option("--episodes", pa.episodes,
+                     "number of episodes (default: the checkpoint's eval.episodes, else 100)");
+  policy->add_option("--seed", pa.seed,
+                     "evaluation seed (default: the checkpoint's eval.seed, else 1000000)");
   policy->add_option("--threads", pa.threads, "OpenMP threads (0 = all cores)")->default_val(0);
   policy->add_option("--json", pa.json, "write the eval JSON here");
 
@@ -155,6 +162,8 @@ int main(int argc, char** argv) {
     tdes::SetLogLevel(log_level);
     if (*tasks) return RunTasks(tasks_json);
     if (*stats) return tdes::RunStatsCommand(sc);
+    pa.episodes_given = policy->count("--episodes") > 0;
+    pa.seed_given = policy->count("--seed") > 0;
     return RunPolicy(pa);
   });
 }

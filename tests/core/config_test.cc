@@ -117,21 +117,15 @@ TEST(Config, UnreadableFileIsAUsageError) {
 }
 
 TEST(Config, ShippedConfigsLoad) {
+  // every task has a study config and a smoke config, and each of them validates
   const std::filesystem::path dir = std::filesystem::path(TDES_SOURCE_DIR) / "configs";
-  int loaded = 0;
   for (const auto& sub : {dir, dir / "smoke"}) {
-    for (const auto& entry : std::filesystem::directory_iterator(sub)) {
-      if (entry.path().extension() != ".yaml") continue;
-      try {
-        LoadConfig(entry.path());
-        ++loaded;
-      } catch (const UsageError& e) {
-        // a task that is not registered yet is the only acceptable failure
-        EXPECT_NE(std::string(e.what()).find("unknown task"), std::string::npos) << e.what();
-      }
+    for (const char* task : {"reach", "lift_cube", "open_drawer", "peg_insert"}) {
+      const std::filesystem::path path = sub / (std::string(task) + ".yaml");
+      ASSERT_TRUE(std::filesystem::exists(path)) << path;
+      EXPECT_EQ(LoadConfig(path).task, task) << path;
     }
   }
-  EXPECT_GE(loaded, 2);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "tdes/core/config.h"
+#include "tdes/core/run_folder.h"
 #include "tdes/exp/handoff.h"
 
 namespace tdes {
@@ -39,10 +40,6 @@ struct TrainResult {
   double rolling_success = 0.0;
   std::filesystem::path checkpoint;  // handoff.ckpt, final.ckpt or (interrupted) latest.ckpt
 };
-
-// Checks the folder rules without touching anything: UsageError when out exists (non-empty)
-// without resume/force, or resume finds no checkpoints/latest.ckpt.
-void CheckRunFolder(const std::filesystem::path& out, bool resume, bool force);
 
 TrainResult RunTraining(const TrainOptions& options);
 
