@@ -1,4 +1,7 @@
-# reach: the fast sanity task (not in the paper). PPO-only by default; sized for 2 CPU cores.
+# reach: the fast sanity task (not in the paper), sized for 2 CPU cores. PPO settings tuned here
+# (docs/results.md): 64 envs, initial std 0.25 and gamma 0.95 / lambda 0.9 learned fastest of the
+# variants tried; 3M env steps reach >= 90% success with mean actions. Handoff at 50% rolling
+# training success; ES then gets the rest of the budget (Lift-Cube's Table 1 ES settings).
 task: reach
 seed: 0
 threads: 0
@@ -7,8 +10,8 @@ env:
 budget:
   total_env_steps: 3000000
   handoff:
-    enabled: false
-    success_rate: 0.9
+    enabled: true
+    success_rate: 0.5
     window: 200
     plateau_iterations: 0
     max_fraction: 0.83
@@ -17,8 +20,8 @@ ppo:
   learning_rate: 1.0e-3
   schedule: adaptive
   desired_kl: 0.01
-  gamma: 0.99
-  lam: 0.95
+  gamma: 0.95
+  lam: 0.9
   clip: 0.2
   value_clip: true
   entropy_coef: 0.0
@@ -26,11 +29,23 @@ ppo:
   epochs: 5
   minibatches: 4
   max_grad_norm: 1.0
-  init_std: 0.5
+  init_std: 0.25
   normalize_observations: true
   actor:  {hidden: [64, 64], activation: elu}
   critic: {hidden: [64, 64], activation: elu}
   checkpoint_every: 50
+  eval_every: 100
+es:
+  method: tdes
+  sigma: 0.0125
+  sigma_decay: 0.99
+  sigma_min: 1.0e-3
+  learning_rate: 0.005
+  optimizer: sgd
+  pairs: 32
+  episodes_per_candidate: 1
+  action_std: 0.01
+  eval_every: 5
 eval:
-  episodes: 200
+  episodes: 100
   seed: 1000000

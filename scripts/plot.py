@@ -17,11 +17,12 @@ Input fields read (anything else in a line is ignored):
   stats JSON (tdes-eval stats --json): methods, performance_profile.tau and, per method,
     performance_profile[method].{fraction, ci_low, ci_high}.
   results CSV: task, method, success_rate.
-  PPO metrics.jsonl lines: iteration, env_steps (cumulative env steps of the run), success_rate
-    (rolling training success; null or absent before the first finished episode: skipped),
-    mean_return (optional, lower panel).
+  PPO metrics.jsonl lines: iteration, env_steps (cumulative env steps of the run), and the
+    success drawn: eval_success (mean actions on eval seeds, every ppo.eval_every iterations) when
+    the run has it, else rolling_success, else success_rate (training episodes; null or absent
+    lines are skipped); eval_return / mean_return (optional, lower panel).
   ES metrics.jsonl lines: generation, env_steps (cumulative pipeline env steps: the PPO
-    checkpoint's steps plus refinement steps), sigma, center_success_rate and center_return
+    checkpoint's steps plus refinement steps), sigma, center_success and center_return
     (only on generations where the center was evaluated; other lines are skipped).
     The handoff is drawn at the last PPO line at or before the first ES line; PPO lines after it
     (a PPO-only run continuing to the full budget) are drawn faded. An ES run whose first
@@ -176,15 +177,20 @@ def plot_runs(results_path, stem):
 # --- learning curves -----------------------------------------------------------------------------
 
 def ppo_points(path):
-    pts = []
+    lines = []
     for n, line in read_jsonl(path):
         where = f"{path}:{n}"
         need(line, "iteration", where)
-        steps = need(line, "env_steps", where)
-        pts.append((steps, line.get("success_rate"), line.get("mean_return")))
-    if not pts:
+        need(line, "env_steps", where)
+        lines.append(line)
+    if not lines:
         raise InputError(f"{path}: no PPO lines")
-    return pts
+    # mean-action evaluations are what ES's center evaluations measure; training success otherwise
+    if any("eval_success" in line for line in lines):
+        return [(line["env_steps"], line["eval_success"], line.get("eval_return"))
+                for line in lines if "eval_success" in line]
+    key = "rolling_success" if any("rolling_success" in line for line in lines) else "success_rate"
+    return [(line["env_steps"], line.get(key), line.get("mean_return")) for line in lines]
 
 
 def es_points(path):
@@ -194,7 +200,7 @@ def es_points(path):
         need(line, "generation", where)
         steps = need(line, "env_steps", where)
         need(line, "sigma", where)
-        pts.append((steps, line.get("center_success_rate"), line.get("center_return")))
+        pts.append((steps, line.get("center_success"), line.get("center_return")))
     if not pts:
         raise InputError(f"{path}: no ES lines")
     return pts

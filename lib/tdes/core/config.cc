@@ -264,7 +264,8 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"obs_clip", [&](const YAML::Node& v, const std::string& q) { o.obs_clip = Positive(ctx, v, q); }},
                {"actor", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.actor); }},
                {"critic", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.critic); }},
-               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { o.checkpoint_every = IntAtLeast(ctx, v, q, 0); }}});
+               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { o.checkpoint_every = IntAtLeast(ctx, v, q, 0); }},
+               {"eval_every", [&](const YAML::Node& v, const std::string& q) { o.eval_every = IntAtLeast(ctx, v, q, 0); }}});
         }},
        {"es",
         [&](const YAML::Node& n, const std::string& p) {
@@ -432,6 +433,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "actor", "{hidden: " + List(p.actor.hidden) + ", activation: " + p.actor.activation + "}");
   Line(o, 2, "critic", "{hidden: " + List(p.critic.hidden) + ", activation: " + p.critic.activation + "}");
   Line(o, 2, "checkpoint_every", std::to_string(p.checkpoint_every));
+  Line(o, 2, "eval_every", std::to_string(p.eval_every));
   const EsConfig& e = c.es;
   o << "es:\n";
   Line(o, 2, "method", e.method);
@@ -492,7 +494,8 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"obs_clip", p.obs_clip},
         {"actor", net(p.actor)},
         {"critic", net(p.critic)},
-        {"checkpoint_every", p.checkpoint_every}}},
+        {"checkpoint_every", p.checkpoint_every},
+        {"eval_every", p.eval_every}}},
       {"es",
        {{"method", e.method},
         {"beta", e.beta},

@@ -59,6 +59,7 @@ struct PpoConfig {
   NetConfig actor;
   NetConfig critic;
   int checkpoint_every = 50;  // iterations; 0 = only at the end
+  int eval_every = 0;  // iterations between mean-action evaluations (eval.*; not counted); 0 = off
 };
 
 struct EsConfig {

@@ -62,15 +62,11 @@ CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Polic
                           std::span<const double> theta, const Config& cfg) {
   policy.parameters() =
       Eigen::Map<const Vector>(theta.data(), static_cast<Eigen::Index>(theta.size()));
-  PolicyBuffers ws;
-  const BatchPolicy act = [&](VecEnv&, const RowMatrix& obs, RowMatrix& actions) {
-    policy.Act(obs, actions, ws);
-  };
   EvalOptions eo;
   eo.episodes = cfg.eval.episodes;
   eo.seed = cfg.eval.seed;
   eo.threads = cfg.threads;
-  const EvalResult r = Evaluate(task, model, act, eo);
+  const EvalResult r = EvaluateMeanActions(task, model, policy, eo);
   return {r.mean_return, r.success_rate, r.env_steps};
 }
 

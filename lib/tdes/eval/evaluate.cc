@@ -66,6 +66,17 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   return r;
 }
 
+EvalResult EvaluateMeanActions(const TaskEntry& task, const SharedModel& model, const Policy& policy,
+                               const EvalOptions& options) {
+  PolicyBuffers ws;
+  const BatchPolicy act = [&](VecEnv&, const RowMatrix& obs, RowMatrix& actions) {
+    policy.Act(obs, actions, ws);
+  };
+  EvalResult r = Evaluate(task, model, act, options);
+  r.policy = "mean";
+  return r;
+}
+
 BatchPolicy ScriptedPolicy() {
   return [](VecEnv& envs, const RowMatrix&, RowMatrix& actions) { envs.ScriptedActions(actions); };
 }

@@ -12,6 +12,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "tdes/env/vec_env.h"
+#include "tdes/nn/policy.h"
 
 namespace tdes {
 
@@ -43,6 +44,10 @@ struct EvalResult {
 
 EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const BatchPolicy& policy,
                     const EvalOptions& options);
+
+// a trained policy with deterministic mean actions (how every checkpoint is measured)
+EvalResult EvaluateMeanActions(const TaskEntry& task, const SharedModel& model, const Policy& policy,
+                               const EvalOptions& options);
 
 // the task's scripted expert, and the all-zero action
 BatchPolicy ScriptedPolicy();

@@ -11,6 +11,8 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
 #include "tdes/core/run_folder.h"
+#include "tdes/env/registry.h"
+#include "tdes/eval/evaluate.h"
 #include "tdes/rl/ppo.h"
 
 namespace tdes {
@@ -143,6 +145,14 @@ TrainResult RunTraining(const TrainOptions& o) {
     SaveCheckpoint(c, path);
   };
 
+  // periodic mean-action evaluation on the eval seeds: reported in metrics.jsonl, never counted
+  const TaskEntry& task = FindTask(cfg.task);
+  const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
+  EvalOptions eval_options;
+  eval_options.episodes = cfg.eval.episodes;
+  eval_options.seed = cfg.eval.seed;
+  eval_options.threads = cfg.threads;
+
   std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
   auto last_print = start;
@@ -158,6 +168,14 @@ TrainResult RunTraining(const TrainOptions& o) {
     json line = MetricsLine(s, tracker, wall);
     line["steps_per_second"] = iter_seconds > 0.0 ? static_cast<double>(batch) / iter_seconds : 0.0;
     line["iteration_seconds"] = iter_seconds;
+    std::string eval_note;
+    if (cfg.ppo.eval_every > 0 && s.iteration % cfg.ppo.eval_every == 0) {
+      const EvalResult e = EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
+      line["eval_success"] = e.success_rate;
+      line["eval_return"] = e.mean_return;
+      line["eval_seconds"] = e.wall_seconds;
+      eval_note = "  eval " + Fixed(e.success_rate, 2);
+    }
     metrics << line.dump() << "\n";
     metrics.flush();
 
@@ -167,16 +185,16 @@ TrainResult RunTraining(const TrainOptions& o) {
     char msg[256];
     std::snprintf(msg, sizeof(msg),
                   "it %lld  steps %lld/%lld  %.0f steps/s  return %s  success %s (rolling %s)  "
-                  "lr %.2e  std %.3f  eta %s",
+                  "lr %.2e  std %.3f  eta %s%s",
                   static_cast<long long>(s.iteration), static_cast<long long>(s.env_steps),
                   static_cast<long long>(tracker.ppo_budget()), rate, Fixed(s.mean_return, 3).c_str(),
                   Fixed(s.success_rate, 2).c_str(), Fixed(tracker.rolling_success(), 2).c_str(),
-                  s.learning_rate, s.action_std, Duration(eta).c_str());
+                  s.learning_rate, s.action_std, Duration(eta).c_str(), eval_note.c_str());
     if (o.progress_line) {
       std::fprintf(stdout, "\r%-150s", msg);
       std::fflush(stdout);
     } else if (std::chrono::duration<double>(Clock::now() - last_print).count() >= o.log_every_seconds ||
-               s.iteration == 1) {
+               s.iteration == 1 || !eval_note.empty()) {
       spdlog::info("{}", msg);
       last_print = Clock::now();
     }

@@ -4,8 +4,13 @@
 //   position_tracking      -0.2   ||p_target - p_tcp||
 //   tracking_coarse        +0.1   1 - tanh(||p_target - p_tcp|| / 0.1)
 //   tracking_fine          +0.5   1 - tanh(||p_target - p_tcp|| / 0.02)   (for the 2 cm test)
-//   action_rate            -1e-4  sum (a_t - a_{t-1})^2
-//   joint_vel              -1e-4  sum qdot^2 over the 9 robot joints
+//   action_rate            -5e-2  sum (a_t - a_{t-1})^2
+//   joint_vel              -1e-3  sum qdot^2 over the 9 robot joints
+// The penalties are far above Isaac Lab's reach (-1e-4, raised by its curriculum to -5e-3 and
+// -1e-3): with the stiff servos, lighter action-rate weights let PPO learn a mean policy that
+// chatters (a period-2 cycle of the actions that the training noise hides) and drifts off the
+// target when run with mean actions; at -5e-3 mean-action success lagged the noisy training
+// success (0.46 vs 0.75 after 3M steps), at -5e-2 it leads it (0.89 vs 0.79 at 2.5M).
 // Success: TCP within 2 cm of the target at the final step.
 #include "tdes/env/tasks/reach.h"
 
@@ -83,7 +88,7 @@ class Reach final : public MjEnv {
     const double dist = TcpDistance();
     const double r = -0.2 * dist + 0.1 * (1.0 - std::tanh(dist / 0.1)) +
                      0.5 * (1.0 - std::tanh(dist / 0.02)) -
-                     1e-4 * ActionRateL2(action(), prev_action()) - 1e-4 * JointVelL2(ids_, data());
+                     5e-2 * ActionRateL2(action(), prev_action()) - 1e-3 * JointVelL2(ids_, data());
     return r * spec().control_dt();
   }
 

@@ -1,0 +1,48 @@
+#!/usr/bin/python3
+"""Env steps and wall time at which PPO runs first reach given success levels (docs/results.md).
+
+  scripts/milestones.py RUN_DIR... [--levels 0.25,0.5,0.75] [--key eval_success|rolling_success]
+
+Reads each run's metrics.jsonl (tdes-train) and prints one Markdown row per run: the first
+iteration whose success (by default the mean-action eval_success when the run logged it, else the
+rolling training success) is at or above each level, as env steps and wall-clock minutes, plus the
+last value, the run's total env steps and wall time. "-" means the level was never reached.
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def milestones(run, levels, key):
+    lines = [json.loads(l) for l in open(Path(run) / "metrics.jsonl") if l.strip()]
+    if not lines:
+        sys.exit(f"milestones: {run}/metrics.jsonl has no lines")
+    if key is None:
+        key = "eval_success" if any("eval_success" in l for l in lines) else "rolling_success"
+    points = [(l["env_steps"], l["wall_seconds"], l[key]) for l in lines if l.get(key) is not None]
+    cells = []
+    for level in levels:
+        hit = next((p for p in points if p[2] >= level), None)
+        cells.append(f"{hit[0] / 1e6:.2f}M / {hit[1] / 60:.1f} min" if hit else "-")
+    last = points[-1][2] if points else float("nan")
+    return key, cells, last, lines[-1]["env_steps"], lines[-1]["wall_seconds"]
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("runs", nargs="+", help="tdes-train run folders")
+    p.add_argument("--levels", default="0.25,0.5,0.75", help="comma-separated success levels")
+    p.add_argument("--key", help="metrics field to threshold (default: eval_success if logged)")
+    a = p.parse_args()
+    levels = [float(x) for x in a.levels.split(",")]
+    print("| run | measure | " + " | ".join(f"{l:.0%}" for l in levels) + " | last | env steps | wall |")
+    print("|---" * (len(levels) + 5) + "|")
+    for run in a.runs:
+        key, cells, last, steps, wall = milestones(run, levels, a.key)
+        print(f"| {Path(run).name} | {key} | " + " | ".join(cells) +
+              f" | {last:.2f} | {steps / 1e6:.2f}M | {wall / 60:.1f} min |")
+
+
+if __name__ == "__main__":
+    main()
