@@ -38,11 +38,12 @@ es:
   sigma: 0.025
   sigma_decay: 0.99
   sigma_min: 1.0e-3
-  learning_rate: 0.01
+  learning_rate: 2.5e-4    # Table 1: 0.01 x sigma 0.025 (docs/es.md: the paper's g carries sigma)
   optimizer: sgd
   pairs: 32
   episodes_per_candidate: 1
   action_std: 0.01
+  gamma: 0.99
   eval_every: 5
 eval:
   episodes: 200

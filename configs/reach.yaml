@@ -40,11 +40,12 @@ es:
   sigma: 0.0125
   sigma_decay: 0.99
   sigma_min: 1.0e-3
-  learning_rate: 0.005
+  learning_rate: 6.25e-5   # Lift-Cube's Table 1 value 0.005 x sigma 0.0125 (docs/es.md)
   optimizer: sgd
   pairs: 32
   episodes_per_candidate: 1
   action_std: 0.01
+  gamma: 0.99               # ES fitness discount: PPO's 0.95 would hide the final steps
   eval_every: 5
 eval:
   episodes: 100

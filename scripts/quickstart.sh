@@ -1,20 +1,29 @@
 #!/usr/bin/env bash
-# The main job: builds tdes, then evaluates the scripted expert and the zero policy of every
-# registered task and prints a table of success rates.
-# Usage: scripts/quickstart.sh [--ci]   (--ci: fewer episodes, for CI smoke runs)
+# The main job: installs and builds tdes, proves every task is solvable (scripted expert vs zero
+# policy), then runs a small version of the paper's study on reach: PPO pretraining until handoff
+# once per seed, that checkpoint refined by Gaussian ES, TD-ES and variance-matched Gaussian ES
+# with the rest of the budget, PPO alone trained to the same budget, every policy evaluated on the
+# same eval seeds, then the statistics tables and figures.
+# Usage: scripts/quickstart.sh [--ci]
+#   --ci: the smoke version (configs/smoke/, 2 seeds, seconds per run) that CI runs; it checks that
+#         results, stats and figures were produced. Not a learning result.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-episodes=100
-[[ ${1:-} == --ci ]] && episodes=20
+ci=0
+[[ ${1:-} == --ci ]] && ci=1
 "$root/scripts/install-deps.sh" >/dev/null
 "$root/scripts/build.sh" "$root/build" >/dev/null
 eval_bin=$root/build/tdes-eval
 out=$root/runs/quickstart
-mkdir -p "$out"
+rm -rf "$out"
+mkdir -p "$out/sanity"
+
+episodes=$(( ci ? 10 : 30 ))
+echo "== every task: scripted expert vs zero policy, $episodes randomized episodes each"
 printf '%-12s %-9s %9s %9s %11s %12s %9s\n' task policy success any_step mean_return steps/s unstable
 for task in $("$eval_bin" tasks --json | /usr/bin/python3 -c 'import json,sys; print(" ".join(t["name"] for t in json.load(sys.stdin)))'); do
   for policy in scripted zero; do
-    json=$out/$task-$policy.json
+    json=$out/sanity/$task-$policy.json
     "$eval_bin" policy --task "$task" --policy "$policy" --episodes "$episodes" --json "$json" --log-level warn >/dev/null
     /usr/bin/python3 - "$json" <<'PY'
 import json, sys
@@ -24,4 +33,23 @@ print(f"{r['task']:<12} {r['policy']:<9} {r['success_rate']:>9.3f} {r['success_a
 PY
   done
 done
-echo "episodes per row: $episodes; eval JSON in $out"
+
+study=$out/study
+if (( ci )); then
+  echo "== smoke study (configs/smoke/reach.yaml): 2 seeds, all methods"
+  "$root/scripts/sweep" --smoke --tasks reach --seeds 0-1 --out "$study" -j 2 --threads 1
+  for f in results.csv stats.json stats.md figures/performance_profiles.png \
+           figures/per_run_success.png figures/learning_curves.png; do
+    [[ -s $study/$f ]] || { echo "quickstart: the smoke study did not produce $f" >&2; exit 1; }
+  done
+  rows=$(( $(wc -l < "$study/results.csv") - 1 ))
+  (( rows == 8 )) || { echo "quickstart: expected 8 result rows (2 seeds x 4 methods), got $rows" >&2; exit 1; }
+else
+  # configs/reach.yaml at a smaller budget: handoff at 30% rolling success (about 0.8M steps),
+  # 1.2M steps per arm in all, fewer evaluations during the runs
+  echo "== study (configs/reach.yaml, 1.2M env steps per arm): 3 seeds, all methods"
+  "$root/scripts/sweep" --tasks reach --seeds 0-2 --out "$study" -j 2 --threads 1 \
+    --set budget.total_env_steps=1200000 --set budget.handoff.success_rate=0.3 \
+    --set ppo.eval_every=200 --set es.eval_every=10
+fi
+echo "sanity JSON in $out/sanity; study in $study (results.csv, stats.md, figures/)"

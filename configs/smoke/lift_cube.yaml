@@ -1,4 +1,4 @@
-# tiny lift_cube study for CI (scripts/sweep --smoke): Table 1 ES settings, PPO hands over at half
+# tiny lift_cube study for CI (scripts/sweep --smoke): Table 1 ES settings (docs/es.md), PPO hands over at half
 # the budget, ES runs 3 generations of 2 pairs; each run takes seconds. Not a learning check.
 task: lift_cube
 seed: 0
@@ -16,6 +16,6 @@ ppo:
   actor:  {hidden: [32, 32], activation: elu}
   critic: {hidden: [32, 32], activation: elu}
   checkpoint_every: 5
-es: {sigma: 0.0125, learning_rate: 0.005, pairs: 2, eval_every: 2}
+es: {sigma: 0.0125, learning_rate: 6.25e-5, pairs: 2, eval_every: 2}
 eval:
   episodes: 4

@@ -16,6 +16,6 @@ ppo:
   actor:  {hidden: [32, 32], activation: elu}
   critic: {hidden: [32, 32], activation: elu}
   checkpoint_every: 5
-es: {sigma: 0.03, learning_rate: 0.01, pairs: 2, eval_every: 2}
+es: {sigma: 0.03, learning_rate: 3.0e-4, pairs: 2, eval_every: 2}
 eval:
   episodes: 4

@@ -17,6 +17,6 @@ ppo:
   actor:  {hidden: [32, 32], activation: elu}
   critic: {hidden: [32, 32], activation: elu}
   checkpoint_every: 5
-es: {sigma: 0.0125, learning_rate: 0.005, pairs: 4, eval_every: 2}
+es: {sigma: 0.0125, learning_rate: 6.25e-5, pairs: 4, eval_every: 2}
 eval:
   episodes: 8

@@ -38,7 +38,7 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
             "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
             "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, value_coef, epochs, "
             "minibatches, max_grad_norm, init_std, normalize_observations, obs_clip, actor, critic, "
-            "checkpoint_every)");
+            "checkpoint_every, eval_every)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  gamma: 1.5\n"),
@@ -114,6 +114,17 @@ TEST(Config, UnreadableFileIsAUsageError) {
   } catch (const UsageError& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/cfg.yaml: cannot read config file");
   }
+}
+
+TEST(Config, EsGammaAndPpoEvalEveryAreValidated) {
+  EXPECT_EQ(ErrorOf("task: reach\nes:\n  gamma: 0\n"),
+            "test.yaml:3:10: es.gamma: expected a number in (0, 1], got 0");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  eval_every: -1\n"),
+            "test.yaml:3:15: ppo.eval_every: expected an integer >= 0, got -1");
+  const Config c = ParseConfig("task: reach\nes: {gamma: 1.0}\nppo: {eval_every: 7}\n", "test.yaml");
+  EXPECT_EQ(c.es.gamma, 1.0);
+  EXPECT_EQ(c.ppo.eval_every, 7);
+  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.gamma, 0.99);
 }
 
 TEST(Config, ShippedConfigsLoad) {

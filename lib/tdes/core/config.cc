@@ -145,9 +145,10 @@ double HalfOpenUnit(const Ctx& ctx, const YAML::Node& n, const std::string& path
 int IntAtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
                std::int64_t hi = std::numeric_limits<int>::max()) {
   const std::int64_t x = ReadInt(ctx, n, path);
-  Require(ctx, n, path, x >= lo && x <= hi,
-          "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
-          std::to_string(x));
+  const std::string expected = hi == std::numeric_limits<int>::max()
+                                   ? "an integer >= " + std::to_string(lo)
+                                   : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  Require(ctx, n, path, x >= lo && x <= hi, expected, std::to_string(x));
   return static_cast<int>(x);
 }
 
@@ -284,6 +285,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"pairs", [&](const YAML::Node& v, const std::string& q) { e.pairs = IntAtLeast(ctx, v, q, 1, 1 << 20); }},
                {"episodes_per_candidate", [&](const YAML::Node& v, const std::string& q) { e.episodes_per_candidate = IntAtLeast(ctx, v, q, 1, 100000); }},
                {"action_std", [&](const YAML::Node& v, const std::string& q) { e.action_std = NonNegative(ctx, v, q); }},
+               {"gamma", [&](const YAML::Node& v, const std::string& q) { e.gamma = HalfOpenUnit(ctx, v, q); }},
                {"eval_every", [&](const YAML::Node& v, const std::string& q) { e.eval_every = IntAtLeast(ctx, v, q, 0); }}});
         }},
        {"eval", [&](const YAML::Node& n, const std::string& p) {
@@ -448,6 +450,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "pairs", std::to_string(e.pairs));
   Line(o, 2, "episodes_per_candidate", std::to_string(e.episodes_per_candidate));
   Line(o, 2, "action_std", Num(e.action_std));
+  Line(o, 2, "gamma", Num(e.gamma));
   Line(o, 2, "eval_every", std::to_string(e.eval_every));
   o << "eval:\n";
   Line(o, 2, "episodes", std::to_string(c.eval.episodes));
@@ -509,6 +512,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"pairs", e.pairs},
         {"episodes_per_candidate", e.episodes_per_candidate},
         {"action_std", e.action_std},
+        {"gamma", e.gamma},
         {"eval_every", e.eval_every}}},
       {"eval", {{"episodes", c.eval.episodes}, {"seed", c.eval.seed}}},
   };

@@ -76,6 +76,7 @@ struct EsConfig {
   int pairs = 32;
   int episodes_per_candidate = 1;
   double action_std = 0.01;
+  double gamma = 0.99;  // discount of the candidate fitness (the task's return, not PPO's bias-variance knob)
   int eval_every = 5;
 };
 

@@ -35,7 +35,7 @@ PolicyFitnessOptions FitnessOptions(const Config& cfg) {
   PolicyFitnessOptions f;
   f.episodes_per_candidate = cfg.es.episodes_per_candidate;
   f.action_std = cfg.es.action_std;
-  f.gamma = cfg.ppo.gamma;
+  f.gamma = cfg.es.gamma;
   f.seed = cfg.seed;
   f.threads = cfg.threads;
   return f;
