@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "tdes/core/error.h"
 
@@ -100,6 +101,26 @@ TEST(Mlp, InitIsSeededAndBounded) {
   // first layer bound 1/sqrt(16)
   EXPECT_LE(x.params().head(16 * 8 + 8).cwiseAbs().maxCoeff(), 0.25);
   EXPECT_EQ(x.num_params(), 16 * 8 + 8 + 8 * 2 + 2);
+}
+
+// a rollout batch (150 rows: two full chunks and a partial one) through ForwardInChunks: the same
+// as one Forward up to rounding, and bit-identical for 1 and 2 threads
+TEST(Mlp, ForwardInChunksMatchesForwardForAnyThreadCount) {
+  Rng rng(3);
+  Mlp net({36, 256, 128, 64, 8}, Activation::kElu);
+  net.Init(rng);
+  RowMatrix in(150, 36);
+  for (Eigen::Index k = 0; k < in.size(); ++k) in.data()[k] = rng.Normal();
+  MlpBuffers ws;
+  const RowMatrix whole = net.Forward(in, ws);
+  ChunkedForwardBuffers b1, b2;
+  RowMatrix one, two;
+  ForwardInChunks(net, in, one, b1, 1);
+  ForwardInChunks(net, in, two, b2, 2);
+  ASSERT_EQ(one.rows(), 150);
+  ASSERT_EQ(one.cols(), 8);
+  EXPECT_LT((one - whole).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(std::memcmp(one.data(), two.data(), sizeof(double) * one.size()), 0);
 }
 
 TEST(Mlp, RejectsWrongInputWidthAndBadNames) {

@@ -89,6 +89,11 @@ std::string ResumeIncompatibility(const Config& stored, const Config& requested)
     a.erase(free_key);
     b.erase(free_key);
   }
+  // how often to checkpoint or evaluate does not change what PPO learns
+  for (const char* free_key : {"checkpoint_every", "eval_every"}) {
+    a["ppo"].erase(free_key);
+    b["ppo"].erase(free_key);
+  }
   return FirstDifference(a, b, "");
 }
 
@@ -114,7 +119,8 @@ TrainResult RunTraining(const TrainOptions& o) {
     const std::string diff = ResumeIncompatibility(stored, cfg);
     if (!diff.empty()) {
       throw UsageError("--resume: the config differs from the run's in '" + diff +
-                       "' (only budget.*, threads, es.* and eval.* may change)");
+                       "' (only budget.*, threads, es.*, eval.*, ppo.checkpoint_every and "
+                       "ppo.eval_every may change)");
     }
     if (stored.threads != cfg.threads) {
       spdlog::warn("resuming with threads {} (the run used {}): results stay valid but are not "

@@ -1,5 +1,6 @@
 #include "tdes/nn/mlp.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "tdes/core/error.h"
@@ -128,6 +129,24 @@ void Mlp::Backward(MlpBuffers& ws, const RowMatrix& d_out, Eigen::Ref<Vector> gr
       MultiplyDerivative(act_, ws.a[l], ws.da);
       ws.dz.swap(ws.da);
     }
+  }
+}
+
+void ForwardInChunks(const Mlp& net, const RowMatrix& in, RowMatrix& out, ChunkedForwardBuffers& b,
+                     int threads) {
+  const Eigen::Index n = in.rows();
+  const int chunks = static_cast<int>((n + kForwardChunkRows - 1) / kForwardChunkRows);
+  if (static_cast<int>(b.ws.size()) < chunks) {
+    b.in.resize(chunks);
+    b.ws.resize(chunks);
+  }
+  out.resize(n, net.out_dim());
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (threads > 1 && chunks > 1)
+  for (int c = 0; c < chunks; ++c) {
+    const Eigen::Index r0 = static_cast<Eigen::Index>(c) * kForwardChunkRows;
+    const Eigen::Index rows = std::min<Eigen::Index>(kForwardChunkRows, n - r0);
+    b.in[c] = in.middleRows(r0, rows);
+    out.middleRows(r0, rows) = net.Forward(b.in[c], b.ws[c]);
   }
 }
 

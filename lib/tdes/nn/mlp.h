@@ -64,4 +64,15 @@ class Mlp {
   Vector params_;
 };
 
+// Forward of a large batch (a rollout step over all envs) in chunks of kForwardChunkRows rows
+// spread over threads. The chunking never depends on the thread count, so the output is
+// bit-identical for any number of threads.
+inline constexpr int kForwardChunkRows = 32;
+struct ChunkedForwardBuffers {
+  std::vector<RowMatrix> in;
+  std::vector<MlpBuffers> ws;
+};
+void ForwardInChunks(const Mlp& net, const RowMatrix& in, RowMatrix& out, ChunkedForwardBuffers& b,
+                     int threads);
+
 }  // namespace tdes

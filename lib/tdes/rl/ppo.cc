@@ -78,7 +78,8 @@ PpoTrainer::PpoTrainer(const Config& config, int threads, std::int64_t schedule_
 }
 
 void PpoTrainer::Values(const RowMatrix& normalized_obs, Vector& out) {
-  out = net_.critic().Forward(normalized_obs, value_ws_).col(0);
+  ForwardInChunks(net_.critic(), normalized_obs, values_out_, forward_ws_, envs_->threads());
+  out = values_out_.col(0);
 }
 
 PpoIterationStats PpoTrainer::Iterate() {
@@ -107,25 +108,24 @@ void PpoTrainer::Collect(PpoIterationStats& stats) {
   const Eigen::ArrayXd std_dev = log_std.array().exp();
   roll_log_std_ = log_std;
   episodes_.clear();
-  Vector values, log_prob, final_values;
+  Vector log_prob, final_values;
 
   for (int t = 0; t < steps_; ++t) {
     const Eigen::Index k0 = static_cast<Eigen::Index>(t) * num_envs_;
     auto t0 = Clock::now();
-    const RowMatrix& mean = policy.actor().Forward(obs_norm_, act_ws_.mlp);
+    ForwardInChunks(policy.actor(), obs_norm_, mean_, forward_ws_, envs_->threads());
+    const RowMatrix& mean = mean_;
     actions_ = mean;
     for (int i = 0; i < num_envs_; ++i) {
       for (int j = 0; j < action_dim_; ++j) actions_(i, j) += std_dev[j] * action_rng_.Normal();
     }
     GaussianLogProb(mean, log_std, actions_, log_prob);
     roll_mean_.middleRows(k0, num_envs_) = mean;
-    Values(obs_norm_, values);
     inference += Since(t0);
 
     roll_obs_.middleRows(k0, num_envs_) = obs_norm_;
     roll_actions_.middleRows(k0, num_envs_) = actions_;
     roll_log_prob_.segment(k0, num_envs_) = log_prob;
-    roll_values_.segment(k0, num_envs_) = values;
 
     for (int i = 0; i < num_envs_; ++i) pre_step_rng_[i] = envs_->env(i).rng().Save();
     t0 = Clock::now();
@@ -181,9 +181,11 @@ void PpoTrainer::Collect(PpoIterationStats& stats) {
       }
     }
   }
+  // V(s_t) of the whole rollout in one batched pass (the critic is not needed while stepping)
   auto t0 = Clock::now();
   Vector last_values;
   Values(obs_norm_, last_values);
+  Values(roll_obs_, roll_values_);
   inference += Since(t0);
 
   ComputeGae(steps_, num_envs_, roll_rewards_, roll_values_, roll_terminated_, roll_truncated_,

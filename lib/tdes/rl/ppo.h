@@ -115,9 +115,8 @@ class PpoTrainer {
   std::vector<EpisodeStat> episodes_;
 
   // scratch
-  PolicyBuffers act_ws_;
-  MlpBuffers value_ws_;
-  RowMatrix actions_, final_norm_, final_rows_;
+  ChunkedForwardBuffers forward_ws_;  // rollout inference, row chunks over the env threads
+  RowMatrix mean_, values_out_, actions_, final_norm_, final_rows_;
   PpoLossBuffers loss_ws_;
   PpoBatch batch_;
   Vector grad_, flat_;
