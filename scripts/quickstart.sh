@@ -38,7 +38,7 @@ study=$out/study
 if (( ci )); then
   echo "== smoke study (configs/smoke/reach.yaml): 2 seeds, all methods"
   "$root/scripts/sweep" --smoke --tasks reach --seeds 0-1 --out "$study" -j 2 --threads 1
-  for f in results.csv stats.json stats.md figures/performance_profiles.png \
+  for f in results.csv stats.json stats.md stats-all-pairs.md figures/performance_profiles.png \
            figures/per_run_success.png figures/learning_curves.png; do
     [[ -s $study/$f ]] || { echo "quickstart: the smoke study did not produce $f" >&2; exit 1; }
   done

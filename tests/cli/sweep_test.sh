@@ -40,7 +40,7 @@ for seed in ("0", "1"):
     # every arm spends the same total budget up to one PPO batch (8 envs x 24 steps)
     assert max(steps) <= 12000 and max(steps) - min(steps) <= 192, steps
 PY
-for f in stats.json stats.md figures/performance_profiles.png figures/per_run_success.png \
+for f in stats.json stats.md stats-all-pairs.md figures/performance_profiles.png figures/per_run_success.png \
          figures/learning_curves.png; do
   [[ -s $tmp/study/$f ]] || fail "missing $f"
 done
