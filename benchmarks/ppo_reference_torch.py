@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """The PPO update of benchmarks/ppo_benchmark.cc in PyTorch (rsl_rl's loss), same shapes.
 
-Lift-Cube networks: actor and critic MLPs 36 -> 256 -> 128 -> 64 -> (8 | 1), ELU, a learned
-state-independent log-std; epochs x minibatches of gather, clipped surrogate + clipped value
-loss - entropy, backward, clip_grad_norm_(1.0), Adam. Prints samples/s (every sample of every
-epoch), the same counter the C++ benchmark reports.
+ppo_benchmark passes the shapes of the config it benchmarks (defaults: Lift-Cube's obs 36,
+action 8, the paper's [256, 128, 64] ELU MLPs, 5 epochs x 4 minibatches): actor and critic MLPs
+with a linear output layer and a learned state-independent log-std; epochs x minibatches of
+gather, clipped surrogate + clipped value loss - entropy, backward, clip_grad_norm_(1.0), Adam.
+Prints samples/s (every sample of every epoch), the same counter the C++ benchmark reports.
 """
 import argparse
 import math
@@ -13,12 +14,14 @@ import time
 import torch
 from torch import nn
 
-OBS, ACT, EPOCHS, MINIBATCHES = 36, 8, 5, 4
 
 
-def mlp(out):
-    return nn.Sequential(nn.Linear(OBS, 256), nn.ELU(), nn.Linear(256, 128), nn.ELU(),
-                         nn.Linear(128, 64), nn.ELU(), nn.Linear(64, out))
+def mlp(inp, hidden, out):
+    layers, width = [], inp
+    for h in hidden:
+        layers += [nn.Linear(width, h), nn.ELU()]
+        width = h
+    return nn.Sequential(*layers, nn.Linear(width, out))
 
 
 def main():
@@ -28,13 +31,21 @@ def main():
     ap.add_argument("--steps", type=int, default=24)
     ap.add_argument("--dtype", choices=["float32", "float64"], default="float32")
     ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--obs", type=int, default=36)
+    ap.add_argument("--act", type=int, default=8)
+    ap.add_argument("--epochs", type=int, default=5)
+    ap.add_argument("--minibatches", type=int, default=4)
+    ap.add_argument("--entropy", type=float, default=0.006)
+    ap.add_argument("--actor", type=int, nargs="+", default=[256, 128, 64])
+    ap.add_argument("--critic", type=int, nargs="+", default=[256, 128, 64])
     a = ap.parse_args()
+    OBS, ACT, EPOCHS, MINIBATCHES = a.obs, a.act, a.epochs, a.minibatches
     torch.set_num_threads(a.threads)
     torch.manual_seed(0)
     dtype = getattr(torch, a.dtype)
     batch = a.envs * a.steps
     mb = batch // MINIBATCHES
-    actor, critic = mlp(ACT).to(dtype), mlp(1).to(dtype)
+    actor, critic = mlp(OBS, a.actor, ACT).to(dtype), mlp(OBS, a.critic, 1).to(dtype)
     log_std = nn.Parameter(torch.zeros(ACT, dtype=dtype))
     params = list(actor.parameters()) + [log_std] + list(critic.parameters())
     opt = torch.optim.Adam(params, lr=1e-4)
@@ -46,7 +57,7 @@ def main():
         old_logp = torch.distributions.Normal(mean, log_std.exp()).log_prob(actions).sum(-1)
     adv = torch.randn(batch, dtype=dtype)
     ret = values + torch.randn(batch, dtype=dtype)
-    clip, vcoef, ecoef = 0.2, 1.0, 0.006
+    clip, vcoef, ecoef = 0.2, 1.0, a.entropy
 
     def update():
         for _ in range(EPOCHS):
@@ -77,7 +88,8 @@ def main():
         el = time.perf_counter() - t0
         if el >= a.seconds:
             break
-    print(f"torch {torch.__version__} {a.dtype} threads={a.threads} batch={batch}: "
+    print(f"torch {torch.__version__} {a.dtype} threads={a.threads} batch={batch} "
+          f"actor={a.actor} critic={a.critic} epochs={EPOCHS}x{MINIBATCHES}: "
           f"{el / n * 1e3:.1f} ms/update, {batch * EPOCHS * n / el:,.0f} samples/s")
 
 

@@ -1,8 +1,12 @@
 # lift_cube: paper Table 1 PPO settings (lr 1e-4, 24 steps per env per update) and the rsl_rl
-# LiftCubePPORunnerCfg (networks, clip, entropy 0.006, 5 epochs x 4 minibatches, adaptive KL
-# 0.01); sized for a 2-core CPU (128 envs instead of 4096: on reach, smaller batches with more
-# updates learned faster per env step). gamma 0.99 as the paper states (Isaac Lab's lift agent
-# uses 0.98). Handoff: the paper's 83:17 split, or 50% rolling success.
+# LiftCubePPORunnerCfg (clip, 5 epochs x 4 minibatches, adaptive KL, gamma 0.98), sized for a 2-core
+# CPU (docs/results.md has the runs behind each change):
+# - 128 envs instead of 4096 (on reach, smaller batches with more updates learned faster per step);
+# - [128, 64] networks instead of [256, 128, 64]: 2.3x the env steps per second on one thread, as
+#   good per env step in the runs made;
+# - init_std 0.5 with no entropy bonus (Isaac Lab: 1.0 and 0.006), and desired_kl 0.02 (0.01): the
+#   bonus kept the std rising past 1.4 and the adaptive rate sat at its 1e-5 floor.
+# Handoff: the paper's 83:17 split, or 50% rolling success.
 task: lift_cube
 seed: 0
 threads: 0
@@ -20,20 +24,20 @@ ppo:
   steps_per_env: 24
   learning_rate: 1.0e-4
   schedule: adaptive
-  desired_kl: 0.01
-  gamma: 0.99
+  desired_kl: 0.02
+  gamma: 0.98
   lam: 0.95
   clip: 0.2
   value_clip: true
-  entropy_coef: 0.006
+  entropy_coef: 0.0
   value_coef: 1.0
   epochs: 5
   minibatches: 4
   max_grad_norm: 1.0
-  init_std: 1.0
+  init_std: 0.5
   normalize_observations: true
-  actor:  {hidden: [256, 128, 64], activation: elu}
-  critic: {hidden: [256, 128, 64], activation: elu}
+  actor:  {hidden: [128, 64], activation: elu}
+  critic: {hidden: [128, 64], activation: elu}
   checkpoint_every: 50
   eval_every: 100
 es:

@@ -1,6 +1,8 @@
 # open_drawer: paper Table 1 (lr 5e-4, 96 steps per env per update) and the rsl_rl
-# CabinetPPORunnerCfg (entropy 1e-3, adaptive KL 0.02, 5 epochs x 4 minibatches); 128 envs for
-# a 2-core CPU. Handoff: the paper's 67:33 split, or 50% rolling success.
+# CabinetPPORunnerCfg (entropy 1e-3, adaptive KL 0.02, 5 epochs x 4 minibatches); sized for a
+# 2-core CPU: 128 envs, and [128, 64] networks instead of [256, 128, 64] (the update of the
+# 12,288-sample batch dominated the iteration). Handoff: the paper's 67:33 split, or 50% rolling
+# success.
 task: open_drawer
 seed: 0
 threads: 0
@@ -30,8 +32,8 @@ ppo:
   max_grad_norm: 1.0
   init_std: 1.0
   normalize_observations: true
-  actor:  {hidden: [256, 128, 64], activation: elu}
-  critic: {hidden: [256, 128, 64], activation: elu}
+  actor:  {hidden: [128, 64], activation: elu}
+  critic: {hidden: [128, 64], activation: elu}
   checkpoint_every: 25
 es:
   method: tdes
