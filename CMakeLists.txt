@@ -35,23 +35,19 @@ find_package(OpenMP REQUIRED)
 
 include(cmake/Warnings.cmake)
 
-# the source revision is baked into checkpoints and reports
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE TDES_SOURCE_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT TDES_SOURCE_REVISION)
-  set(TDES_SOURCE_REVISION "unknown")
-endif()
-
-# one generated file holds the revision, so a new commit recompiles only that file
+# the source revision is baked into checkpoints and reports: one generated file holds it, rewritten
+# before every build when `git describe --dirty` changed, so a new commit recompiles only that file
 set(TDES_REVISION_SOURCE ${CMAKE_BINARY_DIR}/generated/source_revision.cc)
-file(CONFIGURE OUTPUT ${TDES_REVISION_SOURCE} CONTENT
-  "#include \"tdes/core/source_revision.h\"\nnamespace tdes {\nconst char* SourceRevision() { return \"${TDES_SOURCE_REVISION}\"; }\n}  // namespace tdes\n")
+set(TDES_REVISION_ARGS -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${TDES_REVISION_SOURCE}
+    -P ${CMAKE_SOURCE_DIR}/cmake/SourceRevision.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${TDES_REVISION_ARGS})
+add_custom_target(tdes_source_revision COMMAND ${CMAKE_COMMAND} ${TDES_REVISION_ARGS}
+                  BYPRODUCTS ${TDES_REVISION_SOURCE} VERBATIM)
 
 file(GLOB_RECURSE TDES_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/*.cc)
 add_library(tdes STATIC ${TDES_LIB_SOURCES} ${TDES_REVISION_SOURCE})
 add_library(tdes::tdes ALIAS tdes)
+add_dependencies(tdes tdes_source_revision)
 target_include_directories(tdes PUBLIC ${CMAKE_SOURCE_DIR}/lib)
 target_compile_definitions(tdes PUBLIC
   TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")

@@ -1,11 +1,13 @@
 // PPO speed: update throughput for a task config's networks against the same update in PyTorch,
 // and the split of a rollout into physics, policy inference and the rest.
 //
-//   ppo_benchmark [--threads=N] [--envs=N] [--steps=N] [--config=FILE] [--no-torch] [google benchmark flags]
+//   ppo_benchmark [--threads=N] [--envs=N] [--steps=N] [--config=FILE] [--set=K=V]... [--no-torch]
+//                 [google benchmark flags]
 //
 // BM_PpoUpdate: PpoTrainer's own update (epochs x minibatches of gather, loss + exact gradient,
 // grad-norm clip, Adam) on the batch of a real rollout of num_envs x steps_per_env samples, with the
-// networks, epochs and minibatches of --config (default configs/lift_cube.yaml); only the update is
+// networks, epochs and minibatches of --config (default configs/lift_cube.yaml) and its --set
+// overrides (e.g. the paper's networks: --set=ppo.actor.hidden=[256,128,64]); only the update is
 // timed. "samples/s" counts every sample of every epoch. Afterwards the program runs
 // benchmarks/ppo_reference_torch.py with the same shapes and thread count (Debian's python3-torch,
 // CPU), in float32 and float64.
@@ -18,6 +20,7 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tdes/core/config.h"
 #include "tdes/env/registry.h"
@@ -31,9 +34,10 @@ int g_steps = 24;
 // the reference lives beside this file; TDES_ASSET_DIR is <source>/assets
 const std::string kSourceDir = std::string(TDES_ASSET_DIR) + "/..";
 std::string g_config = kSourceDir + "/configs/lift_cube.yaml";
+std::vector<std::string> g_sets;
 
 tdes::Config BenchConfig(int envs) {
-  tdes::Config c = tdes::LoadConfig(g_config);
+  tdes::Config c = tdes::LoadConfig(g_config, g_sets);
   c.env.num_envs = envs;
   c.ppo.steps_per_env = g_steps;
   c.ppo.eval_every = 0;
@@ -89,6 +93,8 @@ int main(int argc, char** argv) {
       g_steps = std::atoi(argv[i] + 8);
     } else if (std::strncmp(argv[i], "--config=", 9) == 0) {
       g_config = argv[i] + 9;
+    } else if (std::strncmp(argv[i], "--set=", 6) == 0) {
+      g_sets.emplace_back(argv[i] + 6);
     } else if (std::strcmp(argv[i], "--no-torch") == 0) {
       torch = false;
     } else {

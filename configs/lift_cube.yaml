@@ -5,7 +5,7 @@
 # - [128, 64] networks instead of [256, 128, 64]: 2.3x the env steps per second on one thread, as
 #   good per env step in the runs made;
 # - init_std 0.5 with no entropy bonus (Isaac Lab: 1.0 and 0.006), and desired_kl 0.02 (0.01): the
-#   bonus kept the std rising past 1.4 and the adaptive rate sat at its 1e-5 floor.
+#   bonus kept the std rising past 1.4, and most iterations ended with the rate at its 1e-5 floor.
 # Handoff: the paper's 83:17 split, or 50% rolling success.
 task: lift_cube
 seed: 0
