@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -101,6 +102,12 @@ int main(int argc, char** argv) {
       rest.push_back(argv[i]);
     }
   }
+  try {
+    BenchConfig(g_envs);  // a bad --config or --set: one line and exit 2, before any timing
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ppo_benchmark: %s\n", e.what());
+    return 2;
+  }
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
   benchmark::RunSpecifiedBenchmarks();
@@ -110,7 +117,8 @@ int main(int argc, char** argv) {
     const tdes::TaskSpec& spec = tdes::FindTask(c.task).spec;
     std::ostringstream shapes;
     shapes << " --obs " << spec.obs_dim << " --act " << spec.action_dim << " --epochs " << c.ppo.epochs
-           << " --minibatches " << c.ppo.minibatches << " --entropy " << c.ppo.entropy_coef << " --actor";
+           << " --minibatches " << c.ppo.minibatches << " --entropy " << c.ppo.entropy_coef << " --actor-activation " << c.ppo.actor.activation
+           << " --critic-activation " << c.ppo.critic.activation << " --actor";
     for (int h : c.ppo.actor.hidden) shapes << ' ' << h;
     shapes << " --critic";
     for (int h : c.ppo.critic.hidden) shapes << ' ' << h;

@@ -2,7 +2,7 @@
 """The PPO update of benchmarks/ppo_benchmark.cc in PyTorch (rsl_rl's loss), same shapes.
 
 ppo_benchmark passes the shapes of the config it benchmarks (defaults: Lift-Cube's obs 36,
-action 8, the paper's [256, 128, 64] ELU MLPs, 5 epochs x 4 minibatches): actor and critic MLPs
+action 8, the paper's [256, 128, 64] ELU MLPs, 5 epochs x 4 minibatches; activations elu, tanh or relu): actor and critic MLPs
 with a linear output layer and a learned state-independent log-std; epochs x minibatches of
 gather, clipped surrogate + clipped value loss - entropy, backward, clip_grad_norm_(1.0), Adam.
 Prints samples/s (every sample of every epoch), the same counter the C++ benchmark reports.
@@ -16,10 +16,13 @@ from torch import nn
 
 
 
-def mlp(inp, hidden, out):
+ACTIVATIONS = {"elu": nn.ELU, "tanh": nn.Tanh, "relu": nn.ReLU}
+
+
+def mlp(inp, hidden, out, activation):
     layers, width = [], inp
     for h in hidden:
-        layers += [nn.Linear(width, h), nn.ELU()]
+        layers += [nn.Linear(width, h), ACTIVATIONS[activation]()]
         width = h
     return nn.Sequential(*layers, nn.Linear(width, out))
 
@@ -38,6 +41,8 @@ def main():
     ap.add_argument("--entropy", type=float, default=0.006)
     ap.add_argument("--actor", type=int, nargs="+", default=[256, 128, 64])
     ap.add_argument("--critic", type=int, nargs="+", default=[256, 128, 64])
+    ap.add_argument("--actor-activation", choices=sorted(ACTIVATIONS), default="elu")
+    ap.add_argument("--critic-activation", choices=sorted(ACTIVATIONS), default="elu")
     a = ap.parse_args()
     OBS, ACT, EPOCHS, MINIBATCHES = a.obs, a.act, a.epochs, a.minibatches
     torch.set_num_threads(a.threads)
@@ -45,7 +50,8 @@ def main():
     dtype = getattr(torch, a.dtype)
     batch = a.envs * a.steps
     mb = batch // MINIBATCHES
-    actor, critic = mlp(OBS, a.actor, ACT).to(dtype), mlp(OBS, a.critic, 1).to(dtype)
+    actor = mlp(OBS, a.actor, ACT, a.actor_activation).to(dtype)
+    critic = mlp(OBS, a.critic, 1, a.critic_activation).to(dtype)
     log_std = nn.Parameter(torch.zeros(ACT, dtype=dtype))
     params = list(actor.parameters()) + [log_std] + list(critic.parameters())
     opt = torch.optim.Adam(params, lr=1e-4)
