@@ -2,19 +2,17 @@
 """The PPO update of benchmarks/ppo_benchmark.cc in PyTorch (rsl_rl's loss), same shapes.
 
 ppo_benchmark passes the shapes of the config it benchmarks (defaults: Lift-Cube's obs 36,
-action 8, the paper's [256, 128, 64] ELU MLPs, 5 epochs x 4 minibatches; activations elu, tanh or relu): actor and critic MLPs
-with a linear output layer and a learned state-independent log-std; epochs x minibatches of
-gather, clipped surrogate + clipped value loss - entropy, backward, clip_grad_norm_(1.0), Adam.
+action 8, the paper's [256, 128, 64] ELU MLPs, 5 epochs x 4 minibatches; activations elu, tanh or
+relu): actor and critic MLPs with a linear output layer and a learned state-independent log-std;
+epochs x minibatches of gather, clipped surrogate + clipped value loss - entropy, backward,
+clip_grad_norm_(1.0), Adam.
 Prints samples/s (every sample of every epoch), the same counter the C++ benchmark reports.
 """
 import argparse
-import math
 import time
 
 import torch
 from torch import nn
-
-
 
 ACTIVATIONS = {"elu": nn.ELU, "tanh": nn.Tanh, "relu": nn.ReLU}
 
