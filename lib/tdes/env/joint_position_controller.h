@@ -14,8 +14,17 @@
 // target is rewritten from the action before every step. With physics_dt 0 the ctrl jumps to the
 // target (the original behaviour, still used by the scenes that slow the fingers with a
 // tendon damper instead).
+//
+// Joint velocity limit (optional, LimitJointVelocity): the stiff servos (kp/kv = 10 /s) would
+// swing a joint toward a far target at up to about 10 x the error in rad/s, twice Franka's limits
+// in practice, and lift_cube's policies learned to fling the cube for the airborne lifting reward.
+// With the limit on, every substep clamps each arm servo's ctrl to q +- v_max kv / kp: in steady
+// motion kp (ctrl - q) = kv qdot, so no joint moves faster than the FCI limits (2.175 rad/s for
+// joints 1-4, 2.61 for 5-7; Isaac Lab 2.x sets the same). Like the gripper's, the only state is the
+// commanded target, rewritten from the action before every step.
 #pragma once
 
+#include <array>
 #include <span>
 
 #include "tdes/env/panda.h"
@@ -26,6 +35,9 @@ class JointPositionController {
  public:
   static constexpr double kGripperOpen = 0.04;
   static constexpr double kGripperSpeed = 0.2;  // m/s of the servo's target
+  // FCI joint velocity limits (rad/s)
+  static constexpr std::array<double, PandaIds::kArmJoints> kMaxJointVelocity = {
+      2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
 
   JointPositionController(const PandaIds& ids, double scale, bool has_gripper,
                           double physics_dt = 0.0)
@@ -33,6 +45,9 @@ class JointPositionController {
         scale_(scale),
         has_gripper_(has_gripper),
         gripper_step_(kGripperSpeed * physics_dt) {}
+
+  // Turns the joint velocity limit on; reads each arm servo's kp and kv from the model.
+  void LimitJointVelocity(const mjModel* m);
 
   void SetTargets(mjData* d, const double* home_qpos, std::span<const double> action);
   // call between mj_step1 and mj_step2
@@ -48,6 +63,9 @@ class JointPositionController {
   bool has_gripper_;
   double gripper_step_;  // 0: no rate limit
   double gripper_target_ = kGripperOpen;
+  bool limit_velocity_ = false;
+  std::array<double, PandaIds::kArmJoints> max_lead_{};  // v_max kv / kp (rad)
+  std::array<double, PandaIds::kArmJoints> arm_target_{};
 };
 
 }  // namespace tdes

@@ -70,7 +70,9 @@ class LiftCube final : public MjEnv {
         target_mocap_(
             this->model()->body_mocapid[RequireId(this->model(), mjOBJ_BODY, "target")]),
         jacp_(3 * this->model()->nv),
-        jacr_(3 * this->model()->nv) {}
+        jacr_(3 * this->model()->nv) {
+    control_.LimitJointVelocity(this->model());
+  }
 
   void Observe(std::span<double> obs) const override {
     const mjData* d = data();
