@@ -1,7 +1,9 @@
-# lift_cube: paper Table 1 PPO settings (lr 1e-4, 24 steps per env per update) and the rsl_rl
-# LiftCubePPORunnerCfg (clip, 5 epochs x 4 minibatches, adaptive KL, gamma 0.98), sized for a 2-core
-# CPU (docs/results.md has the runs behind each change):
+# lift_cube: the rsl_rl LiftCubePPORunnerCfg (clip, 5 epochs x 4 minibatches, adaptive KL, gamma
+# 0.98) sized for a 2-core CPU (docs/results.md has the runs behind each change):
 # - 128 envs instead of 4096 (on reach, smaller batches with more updates learned faster per step);
+# - 96 steps per env and lr 5e-4 (Table 1 and Isaac Lab: 24 and 1e-4; the 96 and 5e-4 are
+#   open_drawer's): 3x the mean-action return at 8M env steps, the 12,288-sample batch being 4x the
+#   24-step one;
 # - [128, 64] networks instead of [256, 128, 64]: 2.3x the env steps per second on one thread, as
 #   good per env step in the runs made;
 # - init_std 0.5 with no entropy bonus (Isaac Lab: 1.0 and 0.006), and desired_kl 0.02 (0.01): the
@@ -21,8 +23,8 @@ budget:
     plateau_iterations: 0
     max_fraction: 0.83
 ppo:
-  steps_per_env: 24
-  learning_rate: 1.0e-4
+  steps_per_env: 96
+  learning_rate: 5.0e-4
   schedule: adaptive
   desired_kl: 0.02
   gamma: 0.98
@@ -39,7 +41,7 @@ ppo:
   actor:  {hidden: [128, 64], activation: elu}
   critic: {hidden: [128, 64], activation: elu}
   checkpoint_every: 50
-  eval_every: 100
+  eval_every: 25
 es:
   method: tdes
   sigma: 0.0125
