@@ -16,7 +16,7 @@
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.01" integrator="implicit" cone="elliptic" impratio="10"/>
   <size nstack="100000" nconmax="60" njmax="300"/>
-  <include file="panda_servos.xml"/>
+  <include file="panda_impedance_servos.xml"/>
   <worldbody>
     <light pos="0 0 2" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 -1.05" rgba="0.3 0.3 0.3 1"/>
