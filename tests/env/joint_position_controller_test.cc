@@ -1,5 +1,7 @@
-// JointPositionController's joint velocity limit: a far joint target drives the stiff servos well
-// past Franka's velocity limits without it, and within them with it.
+// JointPositionController's joint velocity limit: a far joint target drives the servos well past
+// Franka's velocity limits without it, and within them with it (lift_cube's scene and gains).
+#include "tdes/env/joint_position_controller.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "tdes/core/mujoco.h"
-#include "tdes/env/joint_position_controller.h"
 #include "tdes/env/panda.h"
 #include "tdes/env/registry.h"
 
@@ -37,8 +38,8 @@ double PeakVelocityRatio(bool limit) {
       control.ApplyControl(d);
       mj_step2(m, d);
       for (int j = 0; j < PandaIds::kArmJoints; ++j) {
-        peak = std::max(peak, std::abs(d->qvel[ids.dof[j]]) /
-                                  JointPositionController::kMaxJointVelocity[j]);
+        peak = std::max(
+            peak, std::abs(d->qvel[ids.dof[j]]) / JointPositionController::kMaxJointVelocity[j]);
       }
     }
   }

@@ -13,7 +13,7 @@ void JointPositionController::LimitJointVelocity(const mjModel* m) {
     const double kv = -m->actuator_biasprm[a * mjNBIAS + 2];
     if (!(kp > 0.0) || !(kv > 0.0)) {
       throw RuntimeError("joint velocity limit: arm actuator " + std::to_string(j + 1) +
-                  " is not a PD servo (kp and kv must be positive)");
+                         " is not a PD servo (kp and kv must be positive)");
     }
     max_lead_[j] = kMaxJointVelocity[j] * kv / kp;
   }
@@ -26,8 +26,7 @@ void JointPositionController::SetTargets(mjData* d, const double* home_qpos,
     arm_target_[j] = home_qpos[ids_.qpos[j]] + scale_ * action[j];
     d->ctrl[ids_.arm_actuator[j]] = arm_target_[j];
   }
-  gripper_target_ =
-      has_gripper_ && action[PandaIds::kArmJoints] < 0.0 ? 0.0 : kGripperOpen;
+  gripper_target_ = has_gripper_ && action[PandaIds::kArmJoints] < 0.0 ? 0.0 : kGripperOpen;
   if (gripper_step_ <= 0.0) d->ctrl[ids_.gripper_actuator] = gripper_target_;
 }
 

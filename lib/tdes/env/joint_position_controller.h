@@ -15,9 +15,9 @@
 // target (the original behaviour, still used by the scenes that slow the fingers with a
 // tendon damper instead).
 //
-// Joint velocity limit (optional, LimitJointVelocity): the stiff servos (kp/kv = 10 /s) would
-// swing a joint toward a far target at up to about 10 x the error in rad/s, twice Franka's limits
-// in practice, and lift_cube's policies learned to fling the cube for the airborne lifting reward.
+// Joint velocity limit (optional, LimitJointVelocity): a servo swings a joint toward a far target
+// at up to kp/kv x the error in rad/s (kp/kv = 3-12 /s in the scenes), several times Franka's
+// limits, and lift_cube's policies learned to fling the cube for the airborne lifting reward.
 // With the limit on, every substep clamps each arm servo's ctrl to q +- v_max kv / kp: in steady
 // motion kp (ctrl - q) = kv qdot, so no joint moves faster than the FCI limits (2.175 rad/s for
 // joints 1-4, 2.61 for 5-7; Isaac Lab 2.x sets the same). Like the gripper's, the only state is the
