@@ -8,14 +8,15 @@
 #   good per env step in the runs made;
 # - init_std 0.5 with no entropy bonus (Isaac Lab: 1.0 and 0.006), and desired_kl 0.02 (0.01): the
 #   bonus kept the std rising past 1.4, and most iterations ended with the rate at its 1e-5 floor.
-# Handoff: the paper's 83:17 split, or 50% rolling success.
+# Budget and handoff: the paper's 83:17 split, or 50% rolling success. 24M env steps caps PPO at
+# 19.9M: seed 0 (run L) reached 50% rolling success at 18.05M (38.7 min on 2 threads).
 task: lift_cube
 seed: 0
 threads: 0
 env:
   num_envs: 128
 budget:
-  total_env_steps: 20000000
+  total_env_steps: 24000000
   handoff:
     enabled: true
     success_rate: 0.5
