@@ -3,10 +3,9 @@
   600/600/600/600/250/150/50 N m/rad and damping 50/50/50/50/30/25/15 N m s/rad of its
   joint_impedance_control example), as general actuators with affine bias, clamped to the FCI
   torques. JointPositionController adds gravity compensation from qfrc_bias, as the robot does.
-  lift_cube uses these instead of panda_servos.xml's menagerie gains (4500-2000): pressing a
-  finger on the cube against the table, those drive joint torques to their 87 N m limit for a
-  centimetre of error, the finger sinks through the 1 cm finger box and the cube stays impaled on
-  it (docs/tasks.md, lift_cube). ctrlrange equals the joint range.
+  lift_cube uses these instead of panda_servos.xml's menagerie gains (4500-2000), under which PPO
+  learned to carry the cube with the gripper open, the cube 1-1.6 cm deep in the hand and finger
+  boxes (docs/tasks.md, lift_cube, Differences). ctrlrange equals the joint range.
 -->
 <mujoco model="tdes_panda_impedance_servos">
   <compiler angle="radian" autolimits="true"/>
