@@ -7,6 +7,8 @@
 
 #include "env/env_fixture.h"
 #include "tdes/core/mujoco.h"
+#include "tdes/env/joint_position_controller.h"
+#include "tdes/env/panda.h"
 #include "tdes/env/registry.h"
 #include "tdes/env/vec_env.h"
 #include "tdes/eval/evaluate.h"
@@ -102,6 +104,30 @@ TEST(LiftCube, ObservationLayoutAndResetRanges) {
       0.02 * (1.0 - std::tanh(Dist(cube, tcp) / 0.1) - 1e-4 * action_rate - 1e-4 * joint_vel);
   EXPECT_LT(cube[2], 0.04);
   EXPECT_NEAR(envs.rewards()[0], expected, 1e-12);
+}
+
+// the task turns the controller's joint velocity limit on: full-scale actions that flip sign
+// every half second (what a flinging policy commands) keep every arm joint within the FCI limits
+TEST(LiftCube, LargeActionsStayWithinJointVelocityLimits) {
+  VecEnv envs("lift_cube", 2, /*seed=*/3, Stream::kEnv, /*threads=*/1);
+  envs.Reset();
+  const PandaIds ids(envs.env(0).model());
+  RowMatrix actions(envs.num_envs(), envs.action_dim());
+  double peak = 0.0;
+  for (int t = 0; t < 100; ++t) {
+    actions.setConstant((t / 25) % 2 == 0 ? 3.0 : -3.0);
+    envs.Step(actions);
+    for (int i = 0; i < envs.num_envs(); ++i) {
+      for (int j = 0; j < PandaIds::kArmJoints; ++j) {
+        peak = std::max(peak, std::abs(envs.env(i).data()->qvel[ids.dof[j]]) /
+                                  JointPositionController::kMaxJointVelocity[j]);
+      }
+    }
+  }
+  // steady motion stays within 2% (JointPositionController test); reversing the command at full
+  // speed overshoots briefly (measured 1.13x; 7.3x with the limit taken out)
+  EXPECT_LT(peak, 1.2);
+  EXPECT_GT(peak, 0.9) << "the arm should still reach its top speed";
 }
 
 TEST(LiftCube, CubeOffTheTableTerminates) {
