@@ -6,7 +6,7 @@
   Timing: physics dt 1/480 s (Factory: 1/120), decimation 32, so control stays at 15 Hz. At
   1/120 s the peg sinks into the wall by about the whole 0.057 mm radial clearance
   (docs/tasks.md, reference/peg-in-hole-mujoco.md); at ~500 Hz with the stiff contacts below it
-  stays near 10% of it. Euler integrator (joint damping is integrated implicitly by Euler).
+  stays near 10% of it. Implicit integrator.
 
   Geometry (Factory's numbers, primitive geoms only):
   - hole: 8 boxes whose inner faces are tangent to a 8.1 mm circle, 25 mm deep, on a floor
@@ -15,8 +15,9 @@
   - peg: a capsule of diameter 7.986 mm and total length 50 mm (0.114 mm diametral clearance),
     19 g, friction 0.75; its body frame is the peg root = the lowest point of the capsule, z
     along the peg axis. The round end acts as the chamfer the real parts have.
-  Contacts on peg and hole: solref 0.01 1 (4.8 dt), solimp 0.99 0.999 1e-4, margin 0, condim 3,
-  pyramidal cones. The peg has priority 1, so every peg contact (the finger pads included) uses
+  Contacts on peg and hole: solref 0.01 1 (4.8 dt), solimp 0.99 0.999 1e-4, margin 0; the peg's
+  condim 4 adds torsional friction, so the pads' area contact resists the peg pivoting about the
+  pad normal (with condim 3 a pressed peg crept 6 degrees in 10 s even under Factory's grip). The peg has priority 1, so every peg contact (the finger pads included) uses
   the peg's friction and stiff parameters; mixed with the fingers' defaults the pads sank 1 mm
   into the light peg. The table top is z = 0 with the robot base on it at the origin.
 -->
@@ -61,7 +62,7 @@
     <body name="peg" pos="0.6 0 0.2">
       <freejoint name="peg_joint"/>
       <geom name="peg" type="capsule" size="0.003993 0.021007" pos="0 0 0.025" mass="0.019"
-            priority="1" friction="0.75 0.005 0.0001" solref="0.01 1" solimp="0.99 0.999 0.0001"
+            priority="1" condim="4" friction="0.75 0.005 0.0001" solref="0.01 1" solimp="0.99 0.999 0.0001"
             rgba="0.8 0.5 0.1 1"/>
     </body>
   </worldbody>

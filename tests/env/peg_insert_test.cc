@@ -15,6 +15,7 @@
 namespace tdes {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadialClearance = (0.0081 - 0.007986) / 2.0;
 
 class PegInsertTest : public ::testing::Test {
@@ -121,6 +122,40 @@ TEST_F(PegInsertTest, ZeroActionHoldsThePoseAndThePeg) {
   }
   EXPECT_GE(clipped, 1) << "no episode tests the bound";
   EXPECT_EQ(MujocoWarningCount(), warnings);
+}
+
+// striking the hole's rim must not pivot the held peg in the hand: the hand moves down and
+// sideways at full speed toward a point 7 mm off the hole's axis while twisting (what the PPO
+// policy trained under Isaac Lab's finger gains did), so the peg hits the rim and presses on it.
+// Factory's finger gains (19 N of grip here) and the pads' torsional friction keep it within 2.7 degrees of the hand's
+// axis; Isaac Lab's 2000/100 tendon gains (2.5 N) let it tilt 2.5-42 degrees in the same motion.
+TEST_F(PegInsertTest, StrikingTheRimDoesNotPivotThePegInTheHand) {
+  for (int seed = 0; seed < 4; ++seed) {
+    auto env = MakeEnv(200 + seed);
+    env->Reset();
+    const mjModel* m = env->model();
+    const int hand = RequireId(m, mjOBJ_BODY, "hand");
+    const int peg = RequireId(m, mjOBJ_BODY, "peg");
+    std::vector<double> obs(PegInsert::kObsDim);
+    std::array<double, 6> action{};
+    double max_tilt = 0.0;
+    for (int t = 0; t < 60; ++t) {  // 4 s
+      env->Observe(obs);            // obs[0:3] = fingertip - noisy hole tip
+      action[0] = std::clamp((0.007 - obs[0]) / 0.02, -1.0, 1.0);
+      action[1] = std::clamp(-obs[1] / 0.02, -1.0, 1.0);
+      action[2] = -1.0;
+      action[5] = 1.0;
+      ASSERT_FALSE(env->Step(action).unstable);
+      // angle between the peg's axis and the hand's z axis (column 2 of each xmat)
+      const mjData* d = env->data();
+      double dot = 0.0;
+      for (int r = 0; r < 3; ++r) {
+        dot += d->xmat[9 * peg + 3 * r + 2] * d->xmat[9 * hand + 3 * r + 2];
+      }
+      max_tilt = std::max(max_tilt, std::acos(std::min(1.0, std::abs(dot))) * 180.0 / kPi);
+    }
+    EXPECT_LT(max_tilt, 5.0) << "degrees, seed " << 200 + seed;
+  }
 }
 
 TEST_F(PegInsertTest, SuccessTestMatchesTheGeometry) {
