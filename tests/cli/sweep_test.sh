@@ -54,4 +54,21 @@ before=$(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json")
 "$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
   --build "$build" -j 2 --threads 1 > "$tmp/second.log" 2>&1 || fail "second sweep failed"
 [[ $(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json") == "$before" ]] || fail "finished run was redone"
+# interrupted: SIGTERM to the sweep reaches the running app once (it checkpoints and exits 143),
+# no further run starts, and the sweep exits 143. A large budget keeps the first run going.
+"$src/scripts/sweep" --tasks reach --seeds 0-2 --configs "$tmp/configs" --out "$tmp/stopped" \
+  --build "$build" -j 1 --threads 1 --set budget.total_env_steps=50000000 > "$tmp/stopped.log" 2>&1 &
+pid=$!
+for _ in $(seq 100); do
+  [[ -s $tmp/stopped/reach/seed0/pretrain/metrics.jsonl ]] && break
+  sleep 0.1
+done
+kill -TERM "$pid"
+rc=0
+wait "$pid" || rc=$?
+[[ $rc -eq 143 ]] || { cat "$tmp/stopped.log"; fail "interrupted sweep exited $rc, expected 143"; }
+[[ -s $tmp/stopped/reach/seed0/pretrain/checkpoints/latest.ckpt ]] || fail "no checkpoint after the interrupt"
+[[ ! -e $tmp/stopped/reach/seed0/pretrain/summary.json ]] || fail "the interrupted run finished"
+[[ ! -e $tmp/stopped/reach/seed1 ]] || fail "a run started after the interrupt"
+grep -q "interrupted" "$tmp/stopped/logs/reach-seed0-pretrain.log" || fail "the run did not see the signal"
 echo "sweep_test: ok"
