@@ -74,6 +74,24 @@ grep -q "already exists" "$tmp/err" || fail "reuse message: $(cat "$tmp/err")"
 cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/b/checkpoints/final.ckpt" || fail "resumed run differs"
 
 interrupt "$tmp/c" TERM 143
+
+# the same SIGINT delivered twice within a second (what `timeout -s INT` and a terminal's Ctrl-C
+# can do) is one request: the run still checkpoints and says so (iterations of about half a
+# second here, so that the second signal lands inside one)
+"$TRAIN" --config "$tmp/cfg.yaml" --out "$tmp/d" --log-level warn --set env.num_envs=64 \
+  --set ppo.steps_per_env=200 --set budget.total_env_steps=100000000 > "$tmp/d.err" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$tmp/d/metrics.jsonl" ] && [ "$(wc -l < "$tmp/d/metrics.jsonl")" -ge 2 ] && break
+  sleep 0.05
+done
+kill -INT "$pid"; sleep 0.2; kill -INT "$pid"
+set +e
+wait "$pid"
+rc=$?
+set -e
+[ "$rc" -eq 130 ] || fail "double SIGINT gave exit $rc, expected 130"
+grep -q "interrupted after iteration" "$tmp/d.err" || fail "double SIGINT killed the run: $(cat "$tmp/d.err")"
 "$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c" --log-level warn > /dev/null
 cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/c/checkpoints/final.ckpt" || fail "SIGTERM-resumed run differs"
 [ "$(wc -l < "$tmp/c/metrics.jsonl")" -eq 40 ] || fail "metrics lines $(wc -l < "$tmp/c/metrics.jsonl")"

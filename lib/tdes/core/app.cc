@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <time.h>
 
 #include "tdes/core/error.h"
 
@@ -13,12 +14,27 @@ namespace tdes {
 namespace {
 
 std::atomic<int> g_stop_signal{0};
+std::atomic<long long> g_first_signal_ns{0};
+// a repeat this soon after the first signal is the same request delivered twice: `timeout`
+// signals the app and then its whole process group, and a terminal's Ctrl-C reaches every
+// process of the foreground group
+constexpr long long kRepeatWindowNs = 1'000'000'000;
+
+long long MonotonicNs() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);  // async-signal-safe
+  return static_cast<long long>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
 
 extern "C" void OnStopSignal(int sig) {
-  if (g_stop_signal.exchange(sig) != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
+  const long long now = MonotonicNs();
+  if (g_stop_signal.exchange(sig) == 0) {
+    g_first_signal_ns.store(now);
+    return;
   }
+  if (now - g_first_signal_ns.load() < kRepeatWindowNs) return;
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
 }
 
 void PrintError(const CLI::App& app, const std::string& message) {

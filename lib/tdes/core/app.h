@@ -20,7 +20,8 @@ inline constexpr int kExitUsage = 2;
 int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
 // Installs SIGINT / SIGTERM handlers that only request a graceful stop (the run finishes its
-// iteration and writes a checkpoint); a second signal kills at once.
+// iteration and writes a checkpoint); a second signal more than a second later kills at once
+// (repeats within the second are the same request delivered twice, e.g. by `timeout`).
 void InstallStopSignals();
 // The signal that requested a stop, or 0.
 int StopSignal();
