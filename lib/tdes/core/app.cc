@@ -28,11 +28,12 @@ long long MonotonicNs() {
 
 extern "C" void OnStopSignal(int sig) {
   const long long now = MonotonicNs();
-  if (g_stop_signal.exchange(sig) == 0) {
-    g_first_signal_ns.store(now);
+  long long first = 0;
+  if (g_first_signal_ns.compare_exchange_strong(first, now)) {
+    g_stop_signal.store(sig);
     return;
   }
-  if (now - g_first_signal_ns.load() < kRepeatWindowNs) return;
+  if (now - first < kRepeatWindowNs) return;
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
