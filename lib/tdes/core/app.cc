@@ -1,12 +1,12 @@
 #include "tdes/core/app.h"
 
 #include <spdlog/spdlog.h>
+#include <time.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <exception>
-#include <time.h>
 
 #include "tdes/core/error.h"
 
