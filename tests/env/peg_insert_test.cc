@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <vector>
 
 #include "env/env_fixture.h"
@@ -15,7 +16,6 @@
 namespace tdes {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadialClearance = (0.0081 - 0.007986) / 2.0;
 
 class PegInsertTest : public ::testing::Test {
@@ -127,8 +127,9 @@ TEST_F(PegInsertTest, ZeroActionHoldsThePoseAndThePeg) {
 // striking the hole's rim must not pivot the held peg in the hand: the hand moves down and
 // sideways at full speed toward a point 7 mm off the hole's axis while twisting (what the PPO
 // policy trained under Isaac Lab's finger gains did), so the peg hits the rim and presses on it.
-// Factory's finger gains (19 N of grip here) and the pads' torsional friction keep it within 2.7 degrees of the hand's
-// axis; Isaac Lab's 2000/100 tendon gains (2.5 N) let it tilt 2.5-42 degrees in the same motion.
+// Factory's finger gains (19 N of grip here) and the pads' torsional friction keep it within 2.7
+// degrees of the hand's axis; Isaac Lab's 2000/100 tendon gains (2.5 N) let it tilt 2.5-42
+// degrees in the same motion.
 TEST_F(PegInsertTest, StrikingTheRimDoesNotPivotThePegInTheHand) {
   for (int seed = 0; seed < 4; ++seed) {
     auto env = MakeEnv(200 + seed);
@@ -152,7 +153,7 @@ TEST_F(PegInsertTest, StrikingTheRimDoesNotPivotThePegInTheHand) {
       for (int r = 0; r < 3; ++r) {
         dot += d->xmat[9 * peg + 3 * r + 2] * d->xmat[9 * hand + 3 * r + 2];
       }
-      max_tilt = std::max(max_tilt, std::acos(std::min(1.0, std::abs(dot))) * 180.0 / kPi);
+      max_tilt = std::max(max_tilt, std::acos(std::min(1.0, std::abs(dot))) * 180.0 / std::numbers::pi);
     }
     EXPECT_LT(max_tilt, 5.0) << "degrees, seed " << 200 + seed;
   }
