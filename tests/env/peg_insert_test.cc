@@ -153,7 +153,8 @@ TEST_F(PegInsertTest, StrikingTheRimDoesNotPivotThePegInTheHand) {
       for (int r = 0; r < 3; ++r) {
         dot += d->xmat[9 * peg + 3 * r + 2] * d->xmat[9 * hand + 3 * r + 2];
       }
-      max_tilt = std::max(max_tilt, std::acos(std::min(1.0, std::abs(dot))) * 180.0 / std::numbers::pi);
+      max_tilt =
+          std::max(max_tilt, std::acos(std::min(1.0, std::abs(dot))) * 180.0 / std::numbers::pi);
     }
     EXPECT_LT(max_tilt, 5.0) << "degrees, seed " << 200 + seed;
   }
