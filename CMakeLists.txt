@@ -20,6 +20,14 @@ option(TDES_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(TDES_WERROR "Treat warnings as errors" OFF)
 option(TDES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TDES_WITH_MPI "Build tdes-refine with OpenMPI for multi-process ES" ON)
+option(TDES_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+
+# Eigen's GEMM kernels get AVX2/AVX-512 and FMA instead of SSE2: the PPO update runs about 2x
+# faster (docs/benchmarks.md). Floating-point results then depend on the instruction set, so a
+# checkpoint resumes bit-exactly only on a binary built for the same CPU (resume checks this).
+if(TDES_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 # dependencies come only from Debian packages; mujoco is pinned to the 2.2 API
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -49,8 +57,11 @@ add_library(tdes STATIC ${TDES_LIB_SOURCES} ${TDES_REVISION_SOURCE})
 add_library(tdes::tdes ALIAS tdes)
 add_dependencies(tdes tdes_source_revision)
 target_include_directories(tdes PUBLIC ${CMAKE_SOURCE_DIR}/lib)
+# Eigen never forks its own OpenMP team: its GEMM costs more in fork/join than it gains at these
+# sizes and its idle workers spin on the cores the envs need; tdes parallelizes over envs,
+# candidates and loss chunks itself
 target_compile_definitions(tdes PUBLIC
-  TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")
+  TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" EIGEN_DONT_PARALLELIZE)
 target_link_libraries(tdes PUBLIC
   Eigen3::Eigen mujoco::mujoco yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
   CLI11::CLI11 OpenMP::OpenMP_CXX)

@@ -40,9 +40,6 @@ PpoTrainer::PpoTrainer(const Config& config, int threads, std::int64_t schedule_
       action_rng_(config.seed, Stream::kPpoActions, 0),
       shuffle_rng_(config.seed, Stream::kPpoShuffle, 0) {
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-  // Eigen runs single-threaded: its OpenMP GEMM costs more in fork/join than it
-  // gains at these sizes (and collapses on a loaded machine); envs and loss chunks go parallel
-  Eigen::setNbThreads(1);
   envs_ = std::make_unique<VecEnv>(config.task, num_envs_, config.seed, Stream::kEnv, nthreads);
   obs_dim_ = envs_->obs_dim();
   action_dim_ = envs_->action_dim();
@@ -430,7 +427,8 @@ void PpoTrainer::Restore(const Checkpoint& c) {
     for (int i = 0; i < num_envs_; ++i) {
       if (!ok[i]) {
         throw RuntimeError("resume: replaying env " + std::to_string(i) +
-                           " did not reproduce its saved state (was the task or its scene changed?)");
+                           " did not reproduce its saved state (was the task or its scene changed, or "
+                           "the binary built for another CPU or with other compiler flags?)");
       }
     }
   } catch (const nlohmann::json::exception& e) {
