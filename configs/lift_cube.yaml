@@ -10,6 +10,8 @@
 #   bonus kept the std rising past 1.4, and most iterations ended with the rate at its 1e-5 floor.
 # Budget and handoff: the paper's 83:17 split, or 50% rolling success. 24M env steps caps PPO at
 # 19.9M: seed 0 (run L) reached 50% rolling success at 18.05M (38.7 min on 2 threads).
+# Evaluations (200 mean-action episodes, outside the budget) every 50 PPO iterations and every 20
+# ES generations: at every 5 generations they cost 60% on top of the candidates' own env steps.
 task: lift_cube
 seed: 0
 threads: 0
@@ -42,7 +44,7 @@ ppo:
   actor:  {hidden: [128, 64], activation: elu}
   critic: {hidden: [128, 64], activation: elu}
   checkpoint_every: 50
-  eval_every: 25
+  eval_every: 50
 es:
   method: tdes
   sigma: 0.0125
@@ -54,7 +56,7 @@ es:
   episodes_per_candidate: 1
   action_std: 0.01
   gamma: 0.99
-  eval_every: 5
+  eval_every: 20
 eval:
   episodes: 100
   seed: 1000000

@@ -1,13 +1,15 @@
 # peg_insert: paper Table 1 (lr 1e-3, 24 steps per env per update); rsl_rl-style PPO with an MLP
 # (the Factory agent's LSTM is not reproduced), 128 envs for a 2-core CPU. Handoff: the paper's
-# 67:33 split, or 50% rolling success.
+# 67:33 split, or 50% rolling success. Budget 1.2M env steps (PPO at most 0.80M): the 500 Hz
+# physics runs about 500 env steps/s per core, and run A (docs/results.md) reached 50% rolling
+# success at 0.56M. ES center evaluations (200 episodes, outside the budget) every 20 generations.
 task: peg_insert
 seed: 0
 threads: 0
 env:
   num_envs: 128
 budget:
-  total_env_steps: 10000000
+  total_env_steps: 1200000
   handoff:
     enabled: true
     success_rate: 0.5
@@ -44,7 +46,7 @@ es:
   episodes_per_candidate: 1
   action_std: 0.01
   gamma: 0.99
-  eval_every: 5
+  eval_every: 20
 eval:
   episodes: 200
   seed: 1000000
