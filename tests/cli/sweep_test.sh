@@ -40,10 +40,27 @@ for seed in ("0", "1"):
     # every arm spends the same total budget up to one PPO batch (8 envs x 24 steps)
     assert max(steps) <= 12000 and max(steps) - min(steps) <= 192, steps
 PY
-for f in stats.json stats.md stats-all-pairs.md figures/performance_profiles.png figures/per_run_success.png \
-         figures/learning_curves.png; do
+for f in stats.json stats.md stats-all-pairs.md runs.md figures/performance_profiles.png \
+         figures/per_run_success.png figures/learning_curves.png; do
   [[ -s $tmp/study/$f ]] || fail "missing $f"
 done
+# the per-seed table carries the evaluated handoff policy and every arm's success from eval.json
+/usr/bin/python3 - "$tmp/study" <<'PY' || fail "runs.md does not match the runs: $(cat "$tmp/study/runs.md")"
+import json, sys
+from pathlib import Path
+out = Path(sys.argv[1])
+text = (out / "runs.md").read_text()
+for seed in (0, 1):
+    base = out / "reach" / f"seed{seed}"
+    handoff = json.load(open(base / "pretrain" / "handoff-eval.json"))["success_rate"]
+    arms = [json.load(open(base / m / "eval.json"))["success_rate"]
+            for m in ("ppo", "gaussian", "tdes", "gaussian_matched")]
+    row = next(l for l in text.splitlines() if l.startswith(f"| {seed} | "))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1].startswith(f"{handoff:.3f} ("), (cells, handoff)
+    assert cells[2:] == [f"{a:.3f}" for a in arms], (cells, arms)
+assert not (out / "reach" / "seed0" / "ppo" / "handoff-eval.json").exists()  # not copied into the PPO arm
+PY
 # one pretraining per seed feeds every ES arm
 for m in gaussian tdes gaussian_matched; do
   grep -q "seed0/pretrain/checkpoints/handoff.ckpt" "$tmp/study/reach/seed0/$m/summary.json" ||
