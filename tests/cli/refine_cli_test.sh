@@ -121,6 +121,34 @@ assert a["schedule"] == b["schedule"] and a["env_steps"] == b["env_steps"]
 PY
 [ "$(wc -l < "$work/int/metrics.jsonl")" -eq 4 ] || fail "resumed metrics lines"
 
+# killed without warning (SIGKILL) with center evaluations off: the es.checkpoint_every checkpoint
+# survives, and --resume from it ends bit-identical to an uninterrupted run
+long=(--config "$cfg" --from "$ckpt" --set es.pairs=4 --set es.eval_every=0 --set es.checkpoint_every=3
+      --set es.sigma=0.05 --set es.sigma_min=0.01 --set eval.episodes=4
+      --set budget.total_env_steps=$((ppo_steps + 40 * gen_steps + 10)) --threads 2)
+"$refine" "${long[@]}" --out "$work/long" > "$work/long.out" 2>&1 || fail "long refine: $(tail -3 "$work/long.out")"
+"$refine" "${long[@]}" --out "$work/killed" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 1200); do
+  [ "$(cat "$work/killed/metrics.jsonl" 2>/dev/null | wc -l)" -ge 7 ] && break
+  sleep 0.05
+done
+kill -KILL $pid
+wait $pid 2> /dev/null
+[ ! -e "$work/killed/checkpoints/final.ckpt" ] || fail "the run finished before SIGKILL; the test needs a longer one"
+gen=$($py -c "import cbor2,sys; print(cbor2.load(open(sys.argv[1],'rb'))['schedule']['generation'])" \
+  "$work/killed/checkpoints/latest.ckpt") || fail "no checkpoint after SIGKILL"
+[ "$gen" -ge 6 ] && [ $((gen % 3)) -eq 0 ] || fail "checkpoint at generation $gen, expected a multiple of 3 from 6 on"
+"$refine" "${long[@]}" --out "$work/killed" --resume > "$work/killed.out" 2>&1 \
+  || fail "resume after SIGKILL: $(tail -3 "$work/killed.out")"
+$py - "$work/long/checkpoints/final.ckpt" "$work/killed/checkpoints/final.ckpt" <<'PY' || fail "run resumed after SIGKILL differs"
+import cbor2, sys
+a, b = (cbor2.load(open(f, "rb")) for f in sys.argv[1:])
+assert a["actor"]["params"] == b["actor"]["params"]
+assert a["schedule"] == b["schedule"] and a["env_steps"] == b["env_steps"]
+PY
+[ "$(wc -l < "$work/killed/metrics.jsonl")" -eq 40 ] || fail "metrics after resuming from SIGKILL"
+
 # the variance diagnostic
 "$refine" --config "$cfg" --from "$ckpt" --diagnose-variance 3 --set es.pairs=2 --threads 2 \
   --set es.truncated_std=0.3 --json "$work/diag.json" > /dev/null 2>&1 || fail "diagnose-variance"

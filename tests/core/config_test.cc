@@ -127,6 +127,16 @@ TEST(Config, EsGammaAndPpoEvalEveryAreValidated) {
   EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.gamma, 0.99);
 }
 
+TEST(Config, EsCheckpointEveryIsValidatedAndRoundTrips) {
+  EXPECT_EQ(ErrorOf("task: reach\nes:\n  checkpoint_every: -1\n"),
+            "test.yaml:3:21: es.checkpoint_every: expected an integer >= 0, got -1");
+  const Config c = ParseConfig("task: reach\nes: {checkpoint_every: 3}\n", "test.yaml");
+  EXPECT_EQ(c.es.checkpoint_every, 3);
+  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "json").es.checkpoint_every, 3);
+  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "resolved.yaml").es.checkpoint_every, 3);
+  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.checkpoint_every, 10);
+}
+
 TEST(Config, ShippedConfigsLoad) {
   // every task has a study config and a smoke config, and each of them validates
   const std::filesystem::path dir = std::filesystem::path(TDES_SOURCE_DIR) / "configs";

@@ -286,7 +286,8 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"episodes_per_candidate", [&](const YAML::Node& v, const std::string& q) { e.episodes_per_candidate = IntAtLeast(ctx, v, q, 1, 100000); }},
                {"action_std", [&](const YAML::Node& v, const std::string& q) { e.action_std = NonNegative(ctx, v, q); }},
                {"gamma", [&](const YAML::Node& v, const std::string& q) { e.gamma = HalfOpenUnit(ctx, v, q); }},
-               {"eval_every", [&](const YAML::Node& v, const std::string& q) { e.eval_every = IntAtLeast(ctx, v, q, 0); }}});
+               {"eval_every", [&](const YAML::Node& v, const std::string& q) { e.eval_every = IntAtLeast(ctx, v, q, 0); }},
+               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { e.checkpoint_every = IntAtLeast(ctx, v, q, 0); }}});
         }},
        {"eval", [&](const YAML::Node& n, const std::string& p) {
           Section(ctx, n, p,
@@ -452,6 +453,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "action_std", Num(e.action_std));
   Line(o, 2, "gamma", Num(e.gamma));
   Line(o, 2, "eval_every", std::to_string(e.eval_every));
+  Line(o, 2, "checkpoint_every", std::to_string(e.checkpoint_every));
   o << "eval:\n";
   Line(o, 2, "episodes", std::to_string(c.eval.episodes));
   Line(o, 2, "seed", std::to_string(c.eval.seed));
@@ -513,7 +515,8 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"episodes_per_candidate", e.episodes_per_candidate},
         {"action_std", e.action_std},
         {"gamma", e.gamma},
-        {"eval_every", e.eval_every}}},
+        {"eval_every", e.eval_every},
+        {"checkpoint_every", e.checkpoint_every}}},
       {"eval", {{"episodes", c.eval.episodes}, {"seed", c.eval.seed}}},
   };
 }

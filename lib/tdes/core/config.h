@@ -78,6 +78,9 @@ struct EsConfig {
   double action_std = 0.01;
   double gamma = 0.99;  // discount of the candidate fitness (the task's return, not PPO's bias-variance knob)
   int eval_every = 5;
+  // generations between checkpoints/latest.ckpt; also written at every center evaluation, on a
+  // stop signal and at the end; 0 = only then
+  int checkpoint_every = 10;
 };
 
 struct EvalConfig {

@@ -288,7 +288,8 @@ RefineResult RunRefinement(const RefineOptions& o) {
         spdlog::info("{}", msg);
         last_print = Clock::now();
       }
-      if (evaluate) save(latest);
+      const int every = cfg.es.checkpoint_every;
+      if (evaluate || (every > 0 && (g.generation + 1) % every == 0)) save(latest);
     }
     const bool stop = comm->Broadcast(root && o.stop_requested && o.stop_requested() ? 1 : 0) != 0;
     if (stop) {
