@@ -43,7 +43,7 @@ int RunTasks(bool json) {
 
 struct PolicyArgs {
   std::string task, policy, checkpoint, json;
-  bool stochastic = false;
+  bool stochastic = false, diagnose = false;
   int episodes = 100;
   std::uint64_t seed = 1000000;
   bool episodes_given = false, seed_given = false;
@@ -106,6 +106,7 @@ int RunPolicy(PolicyArgs a) {
   options.episodes = a.episodes;
   options.seed = a.seed;
   options.threads = a.threads;
+  options.diagnose = a.diagnose;
   tdes::EvalResult result = tdes::Evaluate(task, tdes::LoadTaskModel(task), policy, options);
   result.policy = policy_name;
   const nlohmann::json j = tdes::ToJson(result);
@@ -116,6 +117,13 @@ int RunPolicy(PolicyArgs a) {
               result.success_any_rate, result.mean_return, result.std_return,
               static_cast<long long>(result.env_steps), result.steps_per_second,
               static_cast<long long>(result.unstable_resets));
+  if (!result.diagnostics.empty()) {
+    std::printf("%-24s %12s %12s %12s %12s\n", "diagnostic", "mean", "final mean", "min", "max");
+    for (const tdes::DiagnosticSummary& d : result.diagnostics) {
+      std::printf("%-24s %12.5g %12.5g %12.5g %12.5g\n", d.name.c_str(), d.mean, d.final_mean,
+                  d.min, d.max);
+    }
+  }
   return 0;
 }
 
@@ -145,6 +153,9 @@ int main(int argc, char** argv) {
                      "evaluation seed (default: the checkpoint's eval.seed, else 1000000)");
   policy->add_option("--threads", pa.threads, "OpenMP threads (0 = all cores)")->default_val(0);
   policy->add_option("--json", pa.json, "write the eval JSON here");
+  policy->add_flag("--diagnose", pa.diagnose,
+                   "also summarize the task's diagnostics over the episodes (heights, distances, "
+                   "grip, joint speeds: mean and range over all steps, mean at the final step)");
 
   tdes::StatsCommand sc;
   CLI::App* stats = app.add_subcommand("stats", "rliable-style statistics over a results CSV");

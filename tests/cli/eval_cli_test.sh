@@ -32,6 +32,19 @@ assert all(k in r for k in keys), set(keys) - set(r)
 assert r["episodes"] == 6 and r["env_steps"] == 6 * 250 and r["success_rate"] == 1.0, r
 PY
 
+# --diagnose: the task's quantities in the JSON and a table on stdout
+"$EVAL" policy --task reach --policy scripted --episodes 4 --seed 3 --threads 2 --diagnose \
+  --json "$tmp/d.json" > "$tmp/d.out"
+grep -q "tcp_target_distance_m" "$tmp/d.out" || fail "--diagnose printed no table: $(cat "$tmp/d.out")"
+/usr/bin/python3 - "$tmp/d.json" "$tmp/r.json" <<'PY' || fail "policy --diagnose JSON"
+import json, sys
+d, plain = (json.load(open(f)) for f in sys.argv[1:])
+assert "diagnostics" not in plain
+t = d["diagnostics"]["tcp_target_distance_m"]
+assert set(t) == {"mean", "min", "max", "final_mean"}, t
+assert d["success_rate"] == 1.0 and t["final_mean"] < 0.02 <= t["max"], t
+PY
+
 # bad input: exit 2, exactly one line on stderr, naming the problem
 expect_usage() {
   local what=$1 pattern=$2

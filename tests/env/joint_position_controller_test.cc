@@ -37,10 +37,7 @@ double PeakVelocityRatio(bool limit) {
       mj_step1(m, d);
       control.ApplyControl(d);
       mj_step2(m, d);
-      for (int j = 0; j < PandaIds::kArmJoints; ++j) {
-        peak = std::max(
-            peak, std::abs(d->qvel[ids.dof[j]]) / JointPositionController::kMaxJointVelocity[j]);
-      }
+      peak = std::max(peak, MaxArmSpeedRatio(ids, d));
     }
   }
   return peak;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "env/env_fixture.h"
 #include "tdes/core/mujoco.h"
@@ -118,10 +120,7 @@ TEST(LiftCube, LargeActionsStayWithinJointVelocityLimits) {
     actions.setConstant((t / 25) % 2 == 0 ? 3.0 : -3.0);
     envs.Step(actions);
     for (int i = 0; i < envs.num_envs(); ++i) {
-      for (int j = 0; j < PandaIds::kArmJoints; ++j) {
-        peak = std::max(peak, std::abs(envs.env(i).data()->qvel[ids.dof[j]]) /
-                                  JointPositionController::kMaxJointVelocity[j]);
-      }
+      peak = std::max(peak, MaxArmSpeedRatio(ids, envs.env(i).data()));
     }
   }
   // steady motion stays within 2% (JointPositionController test); reversing the command at full
@@ -168,6 +167,39 @@ TEST(LiftCube, ScriptedExpertSolvesIt) {
   EXPECT_EQ(MujocoWarningCount(), warnings_before);
   // carrying the cube earns the lifting and tracking terms: far more than reaching alone
   EXPECT_GT(r.mean_return, 0.02 * 250 * 15.0 * 0.5);
+}
+
+const DiagnosticSummary& Find(const EvalResult& r, const std::string& name) {
+  for (const DiagnosticSummary& d : r.diagnostics) {
+    if (d.name == name) return d;
+  }
+  throw std::runtime_error("no diagnostic " + name);
+}
+
+TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
+  const TaskEntry& task = FindTask("lift_cube");
+  EvalOptions options;
+  options.episodes = 12;
+  options.seed = 2024;
+  options.threads = 2;
+  const SharedModel model = LoadTaskModel(task);
+  const EvalResult plain = Evaluate(task, model, ScriptedPolicy(), options);
+  options.diagnose = true;
+  const EvalResult r = Evaluate(task, model, ScriptedPolicy(), options);
+  // watching the episodes changes nothing in them
+  EXPECT_EQ(r.success_rate, plain.success_rate);
+  EXPECT_EQ(r.mean_return, plain.mean_return);
+  EXPECT_TRUE(plain.diagnostics.empty());
+  ASSERT_EQ(r.success_rate, 1.0);
+  // success is the cube within 4 cm of the target at the final step
+  EXPECT_LT(Find(r, "cube_target_distance_m").max, 1.0);
+  EXPECT_LT(Find(r, "cube_target_distance_m").final_mean, 0.04);
+  EXPECT_EQ(Find(r, "lifted").final_mean, 1.0);
+  EXPECT_GT(Find(r, "lifted").mean, 0.3);  // carried for a good part of the episode
+  EXPECT_EQ(Find(r, "lifted_gripper_open").max, 0.0);
+  EXPECT_NEAR(Find(r, "cube_height_m").min, 0.02, 0.002);    // it starts resting on the table
+  EXPECT_LT(Find(r, "finger_opening_m").final_mean, 0.045);  // closed on the 4 cm cube
+  EXPECT_LT(Find(r, "arm_speed_ratio").max, 1.2);
 }
 
 TEST(LiftCube, ZeroPolicyFails) {

@@ -15,7 +15,7 @@ void JointPositionController::LimitJointVelocity(const mjModel* m) {
       throw RuntimeError("joint velocity limit: arm actuator " + std::to_string(j + 1) +
                          " is not a PD servo (kp and kv must be positive)");
     }
-    max_lead_[j] = kMaxJointVelocity[j] * kv / kp;
+    max_lead_[j] = PandaIds::kMaxJointVelocity[j] * kv / kp;
   }
   limit_velocity_ = true;
 }

@@ -35,9 +35,6 @@ class JointPositionController {
  public:
   static constexpr double kGripperOpen = 0.04;
   static constexpr double kGripperSpeed = 0.2;  // m/s of the servo's target
-  // FCI joint velocity limits (rad/s)
-  static constexpr std::array<double, PandaIds::kArmJoints> kMaxJointVelocity = {
-      2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
 
   JointPositionController(const PandaIds& ids, double scale, bool has_gripper,
                           double physics_dt = 0.0)

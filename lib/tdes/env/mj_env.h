@@ -25,6 +25,12 @@
 
 namespace tdes {
 
+// One named quantity of an env's state (tdes-eval policy --diagnose).
+struct Diagnostic {
+  const char* name;  // a string literal: the same names in the same order on every call
+  double value;
+};
+
 struct StepOutcome {
   double reward = 0.0;
   bool terminated = false;  // a true end of the episode (no bootstrapping)
@@ -54,6 +60,10 @@ class MjEnv {
   // A privileged scripted expert for this task (it may read the full simulator state and keep
   // per-episode phase in the task object); writes action_dim values.
   virtual void ScriptedAction(std::span<double> action) = 0;
+  // Appends what the task's reward and success tests look at in the current state (heights,
+  // distances, grip, joint speeds), so that an evaluation can show how a policy earns its reward
+  // and catch a physics exploit; none by default.
+  virtual void Diagnose(std::vector<Diagnostic>& out) const { (void)out; }
 
   const TaskSpec& spec() const { return spec_; }
   const mjModel* model() const { return model_.get(); }

@@ -1,5 +1,7 @@
 #include "tdes/env/panda.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace tdes {
@@ -41,6 +43,14 @@ double JointVelL2(const PandaIds& ids, const mjData* d) {
   double sum = 0.0;
   for (int i = 0; i < PandaIds::kJoints; ++i) sum += d->qvel[ids.dof[i]] * d->qvel[ids.dof[i]];
   return sum;
+}
+
+double MaxArmSpeedRatio(const PandaIds& ids, const mjData* d) {
+  double peak = 0.0;
+  for (int j = 0; j < PandaIds::kArmJoints; ++j) {
+    peak = std::max(peak, std::abs(d->qvel[ids.dof[j]]) / PandaIds::kMaxJointVelocity[j]);
+  }
+  return peak;
 }
 
 double ActionRateL2(std::span<const double> a, std::span<const double> b) {

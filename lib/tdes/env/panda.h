@@ -12,6 +12,9 @@ namespace tdes {
 struct PandaIds {
   static constexpr int kArmJoints = 7;
   static constexpr int kJoints = 9;  // arm + two fingers, Isaac Lab's articulation order
+  // FCI joint velocity limits of joints 1-7 (rad/s)
+  static constexpr std::array<double, kArmJoints> kMaxJointVelocity = {2.175, 2.175, 2.175, 2.175,
+                                                                       2.61,  2.61,  2.61};
 
   explicit PandaIds(const mjModel* m);
 
@@ -30,6 +33,8 @@ void WriteJointPosRel(const PandaIds& ids, const mjData* d, const double* home_q
 void WriteJointVel(const PandaIds& ids, const mjData* d, std::span<double> out);
 // sum of squared joint velocities over the 9 robot joints (Isaac Lab's joint_vel_l2)
 double JointVelL2(const PandaIds& ids, const mjData* d);
+// the fastest arm joint's speed as a fraction of its FCI limit (above 1: faster than a Panda moves)
+double MaxArmSpeedRatio(const PandaIds& ids, const mjData* d);
 // sum of squared differences of two action vectors (Isaac Lab's action_rate_l2)
 double ActionRateL2(std::span<const double> a, std::span<const double> b);
 

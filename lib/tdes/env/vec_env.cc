@@ -98,6 +98,7 @@ void VecEnv::Step(const RowMatrix& actions) {
     ep.success = success_[i];
     ep.success_any = ep.success_any || success_[i];
     done_[i] = terminated_[i] || truncated_[i];
+    if (step_hook_ && !unstable) step_hook_(i, env);
     if (done_[i]) {
       ep.terminated = terminated_[i];
       ep.unstable = unstable;

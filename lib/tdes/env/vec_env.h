@@ -15,8 +15,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tdes/core/linalg.h"
@@ -50,6 +52,10 @@ class VecEnv {
   void Step(const RowMatrix& actions);
   // the task's scripted expert for every env, into num_envs x action_dim
   void ScriptedActions(RowMatrix& actions);
+  // Called in Step for every env whose step stayed stable, on the post-step state before an
+  // auto-reset, from the stepping threads (a hook may write only env i's own data). Off when empty.
+  using StepHook = std::function<void(int env, const MjEnv& state)>;
+  void set_step_hook(StepHook hook) { step_hook_ = std::move(hook); }
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int obs_dim() const { return spec_.obs_dim; }
@@ -93,6 +99,7 @@ class VecEnv {
   std::vector<std::int64_t> unstable_per_env_;
   std::int64_t unstable_resets_ = 0;
   std::int64_t env_steps_ = 0;
+  StepHook step_hook_;
 };
 
 }  // namespace tdes

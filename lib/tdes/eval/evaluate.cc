@@ -3,12 +3,60 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "tdes/core/error.h"
 
 namespace tdes {
+
+namespace {
+
+// Running sums of the task's diagnostics: per env over its current episode (Add, once per step),
+// and over all counted episodes (Fold, once per episode; there `last` sums the final values).
+struct DiagnosticSums {
+  std::vector<Diagnostic> names;  // the latest values, kept for their names
+  std::vector<double> sum, min, max, last;
+  std::int64_t steps = 0, episodes = 0;
+
+  void Clear(std::size_t n) {
+    sum.assign(n, 0.0);
+    min.assign(n, std::numeric_limits<double>::infinity());
+    max.assign(n, -std::numeric_limits<double>::infinity());
+    last.assign(n, 0.0);
+    steps = episodes = 0;
+  }
+  void Add(const MjEnv& env) {
+    names.clear();
+    env.Diagnose(names);
+    if (sum.size() != names.size()) Clear(names.size());
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const double v = names[k].value;
+      sum[k] += v;
+      min[k] = std::min(min[k], v);
+      max[k] = std::max(max[k], v);
+      last[k] = v;
+    }
+    ++steps;
+  }
+  void Fold(const DiagnosticSums& episode) {
+    if (sum.size() != episode.sum.size()) {
+      Clear(episode.sum.size());
+      names = episode.names;
+    }
+    for (std::size_t k = 0; k < sum.size(); ++k) {
+      sum[k] += episode.sum[k];
+      min[k] = std::min(min[k], episode.min[k]);
+      max[k] = std::max(max[k], episode.max[k]);
+      last[k] += episode.last[k];
+    }
+    steps += episode.steps;
+    ++episodes;
+  }
+};
+
+}  // namespace
 
 EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const BatchPolicy& policy,
                     const EvalOptions& options) {
@@ -19,6 +67,9 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   const int num_envs = std::min(options.episodes, std::max(1, options.max_envs));
   VecEnv envs(task, model, num_envs, options.seed, Stream::kEvalEnv, options.threads);
   envs.Reset();
+  std::vector<DiagnosticSums> running(options.diagnose ? num_envs : 0);
+  if (options.diagnose) envs.set_step_hook([&](int i, const MjEnv& env) { running[i].Add(env); });
+  DiagnosticSums total;
 
   // env i owes the episodes k = i, i + B, i + 2B, ... below N
   std::vector<int> quota(num_envs, 0), collected(num_envs, 0);
@@ -34,6 +85,11 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
     policy(envs, envs.observations(), actions);
     envs.Step(actions);
     for (const EpisodeRecord& ep : envs.finished_episodes()) {
+      if (options.diagnose) {
+        DiagnosticSums& episode = running[ep.env];
+        if (collected[ep.env] < quota[ep.env] && episode.steps > 0) total.Fold(episode);
+        episode.Clear(episode.sum.size());
+      }
       if (collected[ep.env] >= quota[ep.env]) continue;
       ++collected[ep.env];
       --remaining;
@@ -61,6 +117,10 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   r.env_steps = steps;
   r.mean_length = steps / n;
   r.unstable_resets = unstable;
+  for (std::size_t k = 0; k < total.sum.size() && total.steps > 0; ++k) {
+    r.diagnostics.push_back({total.names[k].name, total.sum[k] / total.steps, total.min[k],
+                             total.max[k], total.last[k] / total.episodes});
+  }
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.steps_per_second = r.wall_seconds > 0.0 ? steps / r.wall_seconds : 0.0;
   return r;
@@ -86,19 +146,26 @@ BatchPolicy ZeroPolicy() {
 }
 
 nlohmann::json ToJson(const EvalResult& r) {
-  return {{"task", r.task},
-          {"policy", r.policy},
-          {"episodes", r.episodes},
-          {"seed", r.seed},
-          {"success_rate", r.success_rate},
-          {"success_any_rate", r.success_any_rate},
-          {"mean_return", r.mean_return},
-          {"std_return", r.std_return},
-          {"mean_length", r.mean_length},
-          {"env_steps", r.env_steps},
-          {"wall_seconds", r.wall_seconds},
-          {"steps_per_second", r.steps_per_second},
-          {"unstable_resets", r.unstable_resets}};
+  nlohmann::json j = {{"task", r.task},
+                      {"policy", r.policy},
+                      {"episodes", r.episodes},
+                      {"seed", r.seed},
+                      {"success_rate", r.success_rate},
+                      {"success_any_rate", r.success_any_rate},
+                      {"mean_return", r.mean_return},
+                      {"std_return", r.std_return},
+                      {"mean_length", r.mean_length},
+                      {"env_steps", r.env_steps},
+                      {"wall_seconds", r.wall_seconds},
+                      {"steps_per_second", r.steps_per_second},
+                      {"unstable_resets", r.unstable_resets}};
+  if (!r.diagnostics.empty()) {
+    nlohmann::json& d = j["diagnostics"];
+    for (const DiagnosticSummary& s : r.diagnostics) {
+      d[s.name] = {{"mean", s.mean}, {"min", s.min}, {"max", s.max}, {"final_mean", s.final_mean}};
+    }
+  }
+  return j;
 }
 
 }  // namespace tdes

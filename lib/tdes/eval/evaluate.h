@@ -7,9 +7,9 @@
 
 #include <cstdint>
 #include <functional>
-#include <string>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
 
 #include "tdes/env/vec_env.h"
 #include "tdes/nn/policy.h"
@@ -24,6 +24,17 @@ struct EvalOptions {
   std::uint64_t seed = 1000000;
   int threads = 0;
   int max_envs = 256;
+  bool diagnose = false;  // summarize the task's MjEnv::Diagnose quantities over the episodes
+};
+
+// One task diagnostic over the counted episodes: its mean and range over every step, and its mean
+// at the episodes' final steps (where success is tested).
+struct DiagnosticSummary {
+  std::string name;
+  double mean = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+  double final_mean = 0.0;
 };
 
 struct EvalResult {
@@ -40,6 +51,7 @@ struct EvalResult {
   double wall_seconds = 0.0;
   double steps_per_second = 0.0;
   std::int64_t unstable_resets = 0;
+  std::vector<DiagnosticSummary> diagnostics;  // with EvalOptions::diagnose, in the task's order
 };
 
 EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const BatchPolicy& policy,

@@ -184,6 +184,20 @@ class LiftCube final : public MjEnv {
 
   bool IsTerminated() const override { return data()->qpos[cube_qpos_ + 2] < kDropHeight; }
 
+  void Diagnose(std::vector<Diagnostic>& out) const override {
+    const mjData* d = data();
+    const double* cube = d->qpos + cube_qpos_;
+    const bool lifted = cube[2] > kLiftHeight;
+    out.push_back({"cube_height_m", cube[2]});
+    out.push_back({"cube_target_distance_m", mju_dist3(cube, target_)});
+    out.push_back({"tcp_cube_distance_m", mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site)});
+    out.push_back({"lifted", lifted ? 1.0 : 0.0});
+    // the exploit that softer servo gains ended (docs/tasks.md): carrying with the gripper open
+    out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
+    out.push_back({"finger_opening_m", d->qpos[ids_.qpos[7]] + d->qpos[ids_.qpos[8]]});
+    out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
+  }
+
  private:
   // rotation vector (world frame) that turns the TCP frame into the downward grasp frame
   void OrientationErrorVector(double rot[3]) const {

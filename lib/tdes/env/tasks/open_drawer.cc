@@ -217,6 +217,15 @@ class OpenDrawer final : public MjEnv {
 
   bool IsSuccess() const override { return DrawerOpening() >= kSuccessOpening && Graspable(); }
 
+  void Diagnose(std::vector<Diagnostic>& out) const override {
+    const mjData* d = data();
+    out.push_back({"drawer_opening_m", DrawerOpening()});
+    out.push_back(
+        {"tcp_handle_distance_m", (SitePos(d, handle_site_) - SitePos(d, ids_.tcp_site)).norm()});
+    out.push_back({"fingers_around_handle", Graspable() ? 1.0 : 0.0});
+    out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
+  }
+
  private:
   enum class Phase { kApproach, kInsert, kClose, kPull };
 

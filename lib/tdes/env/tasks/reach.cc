@@ -94,6 +94,11 @@ class Reach final : public MjEnv {
 
   bool IsSuccess() const override { return TcpDistance() < kSuccessRadius; }
 
+  void Diagnose(std::vector<Diagnostic>& out) const override {
+    out.push_back({"tcp_target_distance_m", TcpDistance()});
+    out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, data())});
+  }
+
  private:
   double TcpDistance() const {
     return mju_dist3(data()->site_xpos + 3 * ids_.tcp_site, target_);
