@@ -24,7 +24,8 @@ option(TDES_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 
 # Eigen's GEMM kernels get AVX2/AVX-512 and FMA instead of SSE2: the PPO update runs about 2x
 # faster (docs/benchmarks.md). Floating-point results then depend on the instruction set, so a
-# checkpoint resumes bit-exactly only on a binary built for the same CPU (resume checks this).
+# checkpoint resumes bit-exactly only on a binary built for the same CPU (tdes-train's resume
+# detects a mismatch and stops).
 if(TDES_NATIVE)
   add_compile_options(-march=native)
 endif()

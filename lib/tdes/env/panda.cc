@@ -45,6 +45,10 @@ double JointVelL2(const PandaIds& ids, const mjData* d) {
   return sum;
 }
 
+double FingerOpening(const PandaIds& ids, const mjData* d) {
+  return d->qpos[ids.qpos[7]] + d->qpos[ids.qpos[8]];
+}
+
 double MaxArmSpeedRatio(const PandaIds& ids, const mjData* d) {
   double peak = 0.0;
   for (int j = 0; j < PandaIds::kArmJoints; ++j) {

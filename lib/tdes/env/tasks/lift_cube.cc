@@ -192,9 +192,9 @@ class LiftCube final : public MjEnv {
     out.push_back({"cube_target_distance_m", mju_dist3(cube, target_)});
     out.push_back({"tcp_cube_distance_m", mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site)});
     out.push_back({"lifted", lifted ? 1.0 : 0.0});
-    // the exploit that softer servo gains ended (docs/tasks.md): carrying with the gripper open
+    // the open-gripper carry that runs H and M settled on (docs/results.md)
     out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
-    out.push_back({"finger_opening_m", d->qpos[ids_.qpos[7]] + d->qpos[ids_.qpos[8]]});
+    out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
     out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
   }
 

@@ -168,14 +168,15 @@ void PegInsert::Diagnose(std::vector<Diagnostic>& out) const {
   // the angle between the peg's axis and the hand's z axis (column 2 of each xmat): a peg that
   // pivots in the grip when it strikes the rim cannot go in (docs/tasks.md)
   double dot = 0.0;
-  for (int r = 0; r < 3; ++r)
+  for (int r = 0; r < 3; ++r) {
     dot += d->xmat[9 * peg_body_ + 3 * r + 2] * d->xmat[9 * ids_.hand_body + 3 * r + 2];
+  }
   out.push_back({"lateral_error_m", LateralError()});
   out.push_back({"height_above_bottom_m", HeightAboveBottom()});
   out.push_back({"engaged", Engaged() ? 1.0 : 0.0});
   out.push_back(
       {"peg_in_hand_tilt_deg", std::acos(std::min(1.0, std::abs(dot))) * 180.0 / std::numbers::pi});
-  out.push_back({"finger_opening_m", d->qpos[ids_.qpos[7]] + d->qpos[ids_.qpos[8]]});
+  out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
   out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
 }
 
