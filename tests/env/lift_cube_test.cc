@@ -9,7 +9,6 @@
 
 #include "env/env_fixture.h"
 #include "tdes/core/mujoco.h"
-#include "tdes/env/joint_position_controller.h"
 #include "tdes/env/panda.h"
 #include "tdes/env/registry.h"
 #include "tdes/env/vec_env.h"
