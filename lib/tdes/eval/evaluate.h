@@ -7,9 +7,10 @@
 
 #include <cstdint>
 #include <functional>
-#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "tdes/env/vec_env.h"
 #include "tdes/nn/policy.h"
