@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "env/env_fixture.h"
 #include "tdes/core/mujoco.h"
@@ -196,9 +197,33 @@ TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
   EXPECT_EQ(Find(r, "lifted").final_mean, 1.0);
   EXPECT_GT(Find(r, "lifted").mean, 0.3);  // carried for a good part of the episode
   EXPECT_EQ(Find(r, "lifted_gripper_open").max, 0.0);
+  // the reward's lift gate (height and grasp) holds on all of the expert's lifted steps but a few
+  EXPECT_EQ(Find(r, "lifted_grasped").final_mean, 1.0);
+  EXPECT_GT(Find(r, "lifted_grasped").mean, Find(r, "lifted").mean - 0.01);
   EXPECT_NEAR(Find(r, "cube_height_m").min, 0.02, 0.002);    // it starts resting on the table
   EXPECT_LT(Find(r, "finger_opening_m").final_mean, 0.045);  // closed on the 4 cm cube
   EXPECT_LT(Find(r, "arm_speed_ratio").max, 1.2);
+}
+
+// batting and open-hand carries: a cube in the air earns the lifting terms only while grasped
+TEST(LiftCube, CubeInTheAirButNotGraspedEarnsNoLiftingReward) {
+  const TaskEntry& task = FindTask("lift_cube");
+  auto env = task.make(LoadTaskModel(task));
+  for (const double gripper : {1.0, -1.0}) {  // commanded open, commanded closed
+    env->Seed(3);
+    env->Reset();
+    std::vector<double> obs(env->spec().obs_dim);
+    env->Observe(obs);
+    // the cube floats at the target, far from the hand: the goal terms would pay their most
+    mjData* d = env->mutable_data();
+    std::copy_n(obs.begin() + 21, 3, d->qpos + kCubeQpos);
+    mj_forward(env->model(), d);
+    const double action[8] = {0, 0, 0, 0, 0, 0, 0, gripper};
+    const StepOutcome out = env->Step(action);
+    ASSERT_GT(d->qpos[kCubeQpos + 2], 0.2);
+    // reaching alone pays at most 1 x 0.02; lifted and at the target would pay 36 x 0.02
+    EXPECT_LT(out.reward, 0.02) << "gripper " << gripper;
+  }
 }
 
 TEST(LiftCube, ZeroPolicyFails) {

@@ -2,7 +2,7 @@
 //
 // Reward (Isaac Lab's terms and weights, each multiplied by the control dt 0.02 as Isaac Lab's
 // reward manager does; d_reach = ||p_cube - p_tcp||, d_goal = ||p_target - p_cube||,
-// lifted = [z_cube > 0.04]):
+// lifted = [z_cube > 0.04 and the cube is grasped]):
 //   reaching_object                     1.0    1 - tanh(d_reach / 0.1)
 //   lifting_object                     15.0    lifted
 //   object_goal_tracking               16.0    lifted * (1 - tanh(d_goal / 0.3))
@@ -11,6 +11,9 @@
 //   joint_vel                          -1e-4   sum qdot^2 over the 9 robot joints
 // Isaac Lab's curriculum (both penalties to -0.1 after 10000 steps) is not applied: the weights
 // stay fixed so that the return is one stationary objective for PPO and ES alike.
+// Difference: Isaac Lab's lifted is the height test alone. Here the cube must also be grasped
+// (both fingers touch it and the gripper is commanded closed); otherwise PPO learned to earn the
+// lifting terms by batting the cube into the air or carrying it in an open hand (docs/tasks.md).
 // Termination: the cube falls below z = -0.05 (off the table). Success: the cube within 4 cm of
 // the target at the final step.
 #include "tdes/env/tasks/lift_cube.h"
@@ -67,6 +70,7 @@ class LiftCube final : public MjEnv {
         control_(ids_, kActionScale, /*has_gripper=*/true, spec().physics_dt),
         cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT,
                                                         "cube_joint")]),
+        cube_body_(RequireId(this->model(), mjOBJ_BODY, "cube")),
         target_mocap_(
             this->model()->body_mocapid[RequireId(this->model(), mjOBJ_BODY, "target")]),
         jacp_(3 * this->model()->nv),
@@ -170,7 +174,7 @@ class LiftCube final : public MjEnv {
     const double* cube = d->qpos + cube_qpos_;
     const double reach = mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site);
     const double goal = mju_dist3(cube, target_);
-    const double lifted = cube[2] > kLiftHeight ? 1.0 : 0.0;
+    const double lifted = cube[2] > kLiftHeight && IsGrasped() ? 1.0 : 0.0;
     const double r = 1.0 * (1.0 - std::tanh(reach / 0.1)) + 15.0 * lifted +
                      16.0 * lifted * (1.0 - std::tanh(goal / 0.3)) +
                      5.0 * lifted * (1.0 - std::tanh(goal / 0.05)) -
@@ -188,17 +192,37 @@ class LiftCube final : public MjEnv {
     const mjData* d = data();
     const double* cube = d->qpos + cube_qpos_;
     const bool lifted = cube[2] > kLiftHeight;
+    const bool grasped = IsGrasped();
     out.push_back({"cube_height_m", cube[2]});
     out.push_back({"cube_target_distance_m", mju_dist3(cube, target_)});
     out.push_back({"tcp_cube_distance_m", mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site)});
-    out.push_back({"lifted", lifted ? 1.0 : 0.0});
-    // the open-gripper carry that runs H and M settled on (docs/results.md)
+    out.push_back({"lifted", lifted ? 1.0 : 0.0});  // the height test alone (Isaac Lab's lifted)
+    out.push_back({"grasped", grasped ? 1.0 : 0.0});
+    out.push_back({"lifted_grasped", lifted && grasped ? 1.0 : 0.0});  // what the reward pays
+    // the open-gripper carry and batting that runs H and M settled on (docs/results.md)
     out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
     out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
     out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
   }
 
  private:
+  // grasped: the gripper is commanded closed and both fingers touch the cube
+  bool IsGrasped() const {
+    if (action()[PandaIds::kArmJoints] >= 0.0) return false;
+    const mjModel* m = model();
+    const mjData* d = data();
+    bool left = false, right = false;
+    for (int i = 0; i < d->ncon; ++i) {
+      const int b1 = m->geom_bodyid[d->contact[i].geom1];
+      const int b2 = m->geom_bodyid[d->contact[i].geom2];
+      if (b1 != cube_body_ && b2 != cube_body_) continue;
+      const int other = b1 == cube_body_ ? b2 : b1;
+      left = left || other == ids_.left_finger_body;
+      right = right || other == ids_.right_finger_body;
+    }
+    return left && right;
+  }
+
   // rotation vector (world frame) that turns the TCP frame into the downward grasp frame
   void OrientationErrorVector(double rot[3]) const {
     double cur[4], inv[4], err[4];
@@ -261,6 +285,7 @@ class LiftCube final : public MjEnv {
   PandaIds ids_;
   JointPositionController control_;
   int cube_qpos_;
+  int cube_body_;
   int target_mocap_;
   std::vector<double> jacp_, jacr_;
   double target_[3] = {0.5, 0.0, 0.3};
