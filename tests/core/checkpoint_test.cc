@@ -90,6 +90,29 @@ TEST(Checkpoint, RoundTripsEveryField) {
   EXPECT_EQ(FileHash(p), FileHash(q));
 }
 
+TEST(Checkpoint, RecordsTheBuildInstructionSetThatResumingRequires) {
+  Checkpoint c = Sample();
+  ASSERT_EQ(c.build_isa, BuildIsa());
+  EXPECT_FALSE(BuildIsa().empty());
+  const fs::path p = TempPath("isa.ckpt");
+  SaveCheckpoint(c, p);
+  Checkpoint d = LoadCheckpoint(p);
+  EXPECT_EQ(d.build_isa, BuildIsa());
+  EXPECT_NO_THROW(RequireResumableBuild(d, "run"));
+  d.build_isa = "x86_64 an-other-extension";
+  try {
+    RequireResumableBuild(d, "run/latest.ckpt");
+    FAIL() << "a checkpoint of another instruction set passed";
+  } catch (const UsageError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("run/latest.ckpt"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'x86_64 an-other-extension'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'" + BuildIsa() + "'"), std::string::npos) << msg;
+  }
+  d.build_isa = "";  // written before the field existed: nothing to check against
+  EXPECT_NO_THROW(RequireResumableBuild(d, "run"));
+}
+
 TEST(Checkpoint, ArraysAreLittleEndianFloat64ByteStrings) {
   const nlohmann::json j = ToBinary(std::vector<double>{1.0});
   ASSERT_TRUE(j.is_binary());

@@ -132,6 +132,23 @@ TEST(RunTraining, InterruptedAndResumedEqualsUninterrupted) {
   }
 }
 
+TEST(RunTraining, ResumeRefusesACheckpointOfAnotherInstructionSet) {
+  const fs::path out = Fresh("isa");
+  Train(Tiny(), out, false, 3);
+  const fs::path latest = out / "checkpoints/latest.ckpt";
+  Checkpoint c = LoadCheckpoint(latest);
+  c.build_isa = "x86_64 sse4.2";  // as if written by a build for an older CPU
+  SaveCheckpoint(c, latest);
+  const std::string before = Bytes(out / "metrics.jsonl");
+  try {
+    Train(Tiny(), out, /*resume=*/true);
+    FAIL() << "resumed across instruction sets";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("'x86_64 sse4.2'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Bytes(out / "metrics.jsonl"), before);  // nothing written
+}
+
 TEST(RunTraining, SameSeedGivesIdenticalCheckpoints) {
   const fs::path a = Fresh("same_a"), b = Fresh("same_b");
   Train(Tiny(), a);

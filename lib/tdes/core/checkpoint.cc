@@ -231,6 +231,7 @@ json CheckpointToJson(const Checkpoint& c) {
       {"rngs", rngs},
       {"config", c.config},
       {"source_revision", c.source_revision},
+      {"build_isa", c.build_isa},
       {"lineage",
        {{"parent_hash", c.lineage.parent_hash},
         {"method", c.lineage.method},
@@ -321,6 +322,7 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   c.config = r.At(j, "config", "");
   if (!c.config.is_object()) r.Fail("config", "is not a map");
   c.source_revision = r.Str(j, "source_revision", "");
+  c.build_isa = j.contains("build_isa") ? r.Str(j, "build_isa", "") : "";
   const json& lin = r.At(j, "lineage", "");
   c.lineage.parent_hash = r.Str(lin, "parent_hash", "lineage");
   c.lineage.method = r.Str(lin, "method", "lineage");
@@ -383,6 +385,14 @@ Checkpoint LoadCheckpoint(const std::filesystem::path& path, const std::string& 
                      expected_task + "'");
   }
   return c;
+}
+
+void RequireResumableBuild(const Checkpoint& c, const std::string& source) {
+  if (c.build_isa.empty() || c.build_isa == BuildIsa()) return;
+  throw UsageError(source + " was written by a binary built for '" + c.build_isa +
+                   "', this one is built for '" + BuildIsa() +
+                   "': the run would not continue bit-identically; resume it with a binary built "
+                   "like the first (same CPU and TDES_NATIVE setting)");
 }
 
 std::string FileHash(const std::filesystem::path& path) {

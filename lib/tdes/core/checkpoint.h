@@ -8,7 +8,8 @@
 //   optimizer {kind, steps, beta1, beta2, eps, m, v},
 //   schedule {learning_rate, sigma, iteration, generation}, env_steps {ppo, es},
 //   rngs {name: {s: [4 x u64], has_spare, spare}}, config (the resolved config as a map),
-//   source_revision, lineage {parent_hash, method, stage}, state (stage-specific resume data).
+//   source_revision, build_isa (optional), lineage {parent_hash, method, stage},
+//   state (stage-specific resume data).
 // Every float array is a CBOR byte string of little-endian float64. Writes are atomic (temp
 // file, fsync, rename). Load checks format, version, checksum, dimensions and finiteness and
 // throws UsageError naming the file and what is wrong.
@@ -23,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tdes/core/build_isa.h"
 #include "tdes/core/rng.h"
 #include "tdes/core/source_revision.h"
 
@@ -76,6 +78,7 @@ struct Checkpoint {
   std::map<std::string, Rng::Snapshot> rngs;
   nlohmann::json config = nlohmann::json::object();
   std::string source_revision = TDES_SOURCE_REVISION;
+  std::string build_isa = BuildIsa();  // "" in files written before it was recorded
 
   struct Lineage {
     std::string parent_hash;  // FileHash of the checkpoint this one started from ("" for none)
@@ -105,6 +108,10 @@ Checkpoint CheckpointFromJson(const nlohmann::json& j, const std::string& source
 void SaveCheckpoint(const Checkpoint& c, const std::filesystem::path& path);
 // expected_task non-empty: also fails when the checkpoint is for another task
 Checkpoint LoadCheckpoint(const std::filesystem::path& path, const std::string& expected_task = "");
+
+// A run resumes bit-identically only in a binary built for the same instruction set: throws
+// UsageError naming `source` and both sets when they differ (files without build_isa pass).
+void RequireResumableBuild(const Checkpoint& c, const std::string& source);
 
 // "fnv1a64:<16 hex>" of a file's bytes (lineage parent hashes)
 std::string FileHash(const std::filesystem::path& path);

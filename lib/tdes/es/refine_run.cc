@@ -138,6 +138,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
   std::string parent_hash;
   if (o.resume) {
     resume_ckpt = LoadCheckpoint(latest, cfg.task);
+    RequireResumableBuild(resume_ckpt, "--resume: " + latest.string());
     const json& es = resume_ckpt.state.at("es");
     const fs::path stored_from = es.at("parent_path").get<std::string>();
     parent_hash = es.at("parent_hash").get<std::string>();

@@ -115,6 +115,7 @@ TrainResult RunTraining(const TrainOptions& o) {
   Checkpoint resume_from;
   if (o.resume) {
     resume_from = LoadCheckpoint(latest, cfg.task);
+    RequireResumableBuild(resume_from, "--resume: " + latest.string());
     const Config stored = ConfigFromJson(resume_from.config, latest.string() + " (stored config)");
     const std::string diff = ResumeIncompatibility(stored, cfg);
     if (!diff.empty()) {
