@@ -197,8 +197,8 @@ TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
   EXPECT_EQ(Find(r, "lifted").final_mean, 1.0);
   EXPECT_GT(Find(r, "lifted").mean, 0.3);  // carried for a good part of the episode
   EXPECT_EQ(Find(r, "lifted_gripper_open").max, 0.0);
-  // the reward's lift gate (height, cube in the hand) holds on all of the expert's lifted steps
-  EXPECT_EQ(Find(r, "lifted_in_hand").mean, Find(r, "lifted").mean);
+  // the reward's lift gate (height, the hand touching the cube) holds on all its lifted steps
+  EXPECT_EQ(Find(r, "lifted_touching_hand").mean, Find(r, "lifted").mean);
   // and every lifted step is a grasp: the gripper closed, both fingers on the cube
   EXPECT_EQ(Find(r, "grasped").final_mean, 1.0);
   EXPECT_GE(Find(r, "grasped").mean, Find(r, "lifted").mean);
@@ -207,8 +207,8 @@ TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
   EXPECT_LT(Find(r, "arm_speed_ratio").max, 1.2);
 }
 
-// batting: a cube in the air earns the lifting terms only while it is in the hand
-TEST(LiftCube, CubeInTheAirButOutOfTheHandEarnsNoLiftingReward) {
+// batting: a cube in the air earns the lifting terms only while the hand holds it up
+TEST(LiftCube, CubeInTheAirUntouchedEarnsNoLiftingReward) {
   const TaskEntry& task = FindTask("lift_cube");
   auto env = task.make(LoadTaskModel(task));
   for (const double gripper : {1.0, -1.0}) {  // commanded open, commanded closed

@@ -2,7 +2,7 @@
 //
 // Reward (Isaac Lab's terms and weights, each multiplied by the control dt 0.02 as Isaac Lab's
 // reward manager does; d_reach = ||p_cube - p_tcp||, d_goal = ||p_target - p_cube||,
-// lifted = [z_cube > 0.04 and d_reach < 0.04]):
+// lifted = [z_cube > 0.04 and the cube touches the hand or a finger]):
 //   reaching_object                     1.0    1 - tanh(d_reach / 0.1)
 //   lifting_object                     15.0    lifted
 //   object_goal_tracking               16.0    lifted * (1 - tanh(d_goal / 0.3))
@@ -11,9 +11,9 @@
 //   joint_vel                          -1e-4   sum qdot^2 over the 9 robot joints
 // Isaac Lab's curriculum (both penalties to -0.1 after 10000 steps) is not applied: the weights
 // stay fixed so that the return is one stationary objective for PPO and ES alike.
-// Difference: Isaac Lab's lifted is the height test alone. Here the cube must also be in the hand
-// (its centre within 4 cm of the TCP); otherwise PPO learned to earn the lifting terms by batting
-// the cube into the air (docs/tasks.md).
+// Difference: Isaac Lab's lifted is the height test alone. Here the hand must also hold the cube
+// up (touch it); otherwise PPO learned to earn the lifting terms by batting the cube into the air
+// (docs/tasks.md).
 // Termination: the cube falls below z = -0.05 (off the table). Success: the cube within 4 cm of
 // the target at the final step.
 #include "tdes/env/tasks/lift_cube.h"
@@ -34,9 +34,6 @@ constexpr int kActionDim = 8;
 constexpr double kActionScale = 0.5;
 constexpr double kSuccessRadius = 0.04;
 constexpr double kLiftHeight = 0.04;
-// a cube centre farther than this from the TCP is out of the hand (the expert, too, counts the
-// cube as lost beyond it and starts over); the cube's half-diagonal is 3.5 cm
-constexpr double kInHandRadius = 0.04;
 constexpr double kDropHeight = -0.05;
 constexpr double kCubeHalf = 0.02;  // half the edge in lift_cube.xml
 // reset ranges in the robot base frame (= world) (m)
@@ -133,7 +130,7 @@ class LiftCube final : public MjEnv {
         ++carry_steps_;
         step = kCarryStep * std::min(1.0, static_cast<double>(carry_steps_) / kLiftRampSteps);
         // lost the cube: start over
-        if (mju_dist3(tcp, cube) > kInHandRadius) {
+        if (mju_dist3(tcp, cube) > 0.04) {
           phase_ = Phase::kApproach;
           close_steps_ = 0;
           carry_steps_ = 0;
@@ -177,7 +174,7 @@ class LiftCube final : public MjEnv {
     const double* cube = d->qpos + cube_qpos_;
     const double reach = mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site);
     const double goal = mju_dist3(cube, target_);
-    const double lifted = cube[2] > kLiftHeight && reach < kInHandRadius ? 1.0 : 0.0;
+    const double lifted = cube[2] > kLiftHeight && Touch().any() ? 1.0 : 0.0;
     const double r = 1.0 * (1.0 - std::tanh(reach / 0.1)) + 15.0 * lifted +
                      16.0 * lifted * (1.0 - std::tanh(goal / 0.3)) +
                      5.0 * lifted * (1.0 - std::tanh(goal / 0.05)) -
@@ -194,15 +191,16 @@ class LiftCube final : public MjEnv {
   void Diagnose(std::vector<Diagnostic>& out) const override {
     const mjData* d = data();
     const double* cube = d->qpos + cube_qpos_;
-    const double reach = mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site);
     const bool lifted = cube[2] > kLiftHeight;
+    const HandTouch touch = Touch();
+    // grasped: the gripper commanded closed and both fingers on the cube
+    const bool grasped = action()[PandaIds::kArmJoints] < 0.0 && touch.left && touch.right;
     out.push_back({"cube_height_m", cube[2]});
     out.push_back({"cube_target_distance_m", mju_dist3(cube, target_)});
-    out.push_back({"tcp_cube_distance_m", reach});
+    out.push_back({"tcp_cube_distance_m", mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site)});
     out.push_back({"lifted", lifted ? 1.0 : 0.0});  // the height test alone (Isaac Lab's lifted)
-    // what the reward pays
-    out.push_back({"lifted_in_hand", lifted && reach < kInHandRadius ? 1.0 : 0.0});
-    out.push_back({"grasped", IsGrasped() ? 1.0 : 0.0});
+    out.push_back({"lifted_touching_hand", lifted && touch.any() ? 1.0 : 0.0});  // what pays
+    out.push_back({"grasped", grasped ? 1.0 : 0.0});
     // the open-gripper carry and batting that runs H and M settled on (docs/results.md)
     out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
     out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
@@ -210,21 +208,25 @@ class LiftCube final : public MjEnv {
   }
 
  private:
-  // grasped (a diagnostic): the gripper is commanded closed and both fingers touch the cube
-  bool IsGrasped() const {
-    if (action()[PandaIds::kArmJoints] >= 0.0) return false;
+  // which parts of the hand touch the cube in this step's contacts
+  struct HandTouch {
+    bool hand = false, left = false, right = false;
+    bool any() const { return hand || left || right; }
+  };
+  HandTouch Touch() const {
     const mjModel* m = model();
     const mjData* d = data();
-    bool left = false, right = false;
+    HandTouch t;
     for (int i = 0; i < d->ncon; ++i) {
       const int b1 = m->geom_bodyid[d->contact[i].geom1];
       const int b2 = m->geom_bodyid[d->contact[i].geom2];
       if (b1 != cube_body_ && b2 != cube_body_) continue;
       const int other = b1 == cube_body_ ? b2 : b1;
-      left = left || other == ids_.left_finger_body;
-      right = right || other == ids_.right_finger_body;
+      t.hand = t.hand || other == ids_.hand_body;
+      t.left = t.left || other == ids_.left_finger_body;
+      t.right = t.right || other == ids_.right_finger_body;
     }
-    return left && right;
+    return t;
   }
 
   // rotation vector (world frame) that turns the TCP frame into the downward grasp frame
