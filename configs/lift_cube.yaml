@@ -6,8 +6,11 @@
 #   24-step one;
 # - [128, 64] networks instead of [256, 128, 64]: 2.3x the env steps per second on one thread, as
 #   good per env step in the runs made;
-# - init_std 0.5 with no entropy bonus (Isaac Lab: 1.0 and 0.006), and desired_kl 0.02 (0.01): the
-#   bonus kept the std rising past 1.4, and most iterations ended with the rate at its 1e-5 floor.
+# - init_std 0.5 and an entropy bonus of 0.003 (Isaac Lab: 1.0 and 0.006), desired_kl 0.02 (0.01):
+#   at 0.006 the std rose past 1.4 and most iterations ended with the rate at its 1e-5 floor;
+#   with no bonus the std fell to 0.12 by 8M env steps and, since the lifting reward needs a grasp,
+#   PPO never closed the gripper (run N); with 0.003 the std stayed near 0.48 and the mean-action
+#   policy grasped and lifted the cube by 4.3M steps (run Q, docs/results.md).
 # Budget and handoff: the paper's 83:17 split, or 50% rolling success. 24M env steps caps PPO at
 # 19.9M: seed 0 (run L) reached 50% rolling success at 18.05M (38.7 min on 2 threads).
 # Evaluations (200 mean-action episodes, outside the budget) every 50 PPO iterations and every 20
@@ -34,7 +37,7 @@ ppo:
   lam: 0.95
   clip: 0.2
   value_clip: true
-  entropy_coef: 0.0
+  entropy_coef: 0.003
   value_coef: 1.0
   epochs: 5
   minibatches: 4

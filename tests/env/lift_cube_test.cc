@@ -197,18 +197,17 @@ TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
   EXPECT_EQ(Find(r, "lifted").final_mean, 1.0);
   EXPECT_GT(Find(r, "lifted").mean, 0.3);  // carried for a good part of the episode
   EXPECT_EQ(Find(r, "lifted_gripper_open").max, 0.0);
-  // the reward's lift gate (height, the hand touching the cube) holds on all its lifted steps
-  EXPECT_EQ(Find(r, "lifted_touching_hand").mean, Find(r, "lifted").mean);
-  // and every lifted step is a grasp: the gripper closed, both fingers on the cube
+  // the reward's lift gate (height and grasp: the gripper closed, both fingers on the cube)
+  // holds on every one of the expert's lifted steps
+  EXPECT_EQ(Find(r, "lifted_grasped").mean, Find(r, "lifted").mean);
   EXPECT_EQ(Find(r, "grasped").final_mean, 1.0);
-  EXPECT_GE(Find(r, "grasped").mean, Find(r, "lifted").mean);
   EXPECT_NEAR(Find(r, "cube_height_m").min, 0.02, 0.002);    // it starts resting on the table
   EXPECT_LT(Find(r, "finger_opening_m").final_mean, 0.045);  // closed on the 4 cm cube
   EXPECT_LT(Find(r, "arm_speed_ratio").max, 1.2);
 }
 
-// batting: a cube in the air earns the lifting terms only while the hand holds it up
-TEST(LiftCube, CubeInTheAirUntouchedEarnsNoLiftingReward) {
+// batting and open-hand carries: a cube in the air earns the lifting terms only while grasped
+TEST(LiftCube, CubeInTheAirButNotGraspedEarnsNoLiftingReward) {
   const TaskEntry& task = FindTask("lift_cube");
   auto env = task.make(LoadTaskModel(task));
   for (const double gripper : {1.0, -1.0}) {  // commanded open, commanded closed

@@ -2,7 +2,8 @@
 //
 // Reward (Isaac Lab's terms and weights, each multiplied by the control dt 0.02 as Isaac Lab's
 // reward manager does; d_reach = ||p_cube - p_tcp||, d_goal = ||p_target - p_cube||,
-// lifted = [z_cube > 0.04 and the cube touches the hand or a finger]):
+// lifted = [z_cube > 0.04 and grasped], grasped = the gripper commanded closed and both fingers
+// touching the cube):
 //   reaching_object                     1.0    1 - tanh(d_reach / 0.1)
 //   lifting_object                     15.0    lifted
 //   object_goal_tracking               16.0    lifted * (1 - tanh(d_goal / 0.3))
@@ -11,9 +12,9 @@
 //   joint_vel                          -1e-4   sum qdot^2 over the 9 robot joints
 // Isaac Lab's curriculum (both penalties to -0.1 after 10000 steps) is not applied: the weights
 // stay fixed so that the return is one stationary objective for PPO and ES alike.
-// Difference: Isaac Lab's lifted is the height test alone. Here the hand must also hold the cube
-// up (touch it); otherwise PPO learned to earn the lifting terms by batting the cube into the air
-// (docs/tasks.md).
+// Difference: Isaac Lab's lifted is the height test alone. Here the cube must also be grasped;
+// otherwise PPO learned to earn the lifting terms by batting the cube into the air or carrying it
+// on an open hand (docs/tasks.md).
 // Termination: the cube falls below z = -0.05 (off the table). Success: the cube within 4 cm of
 // the target at the final step.
 #include "tdes/env/tasks/lift_cube.h"
@@ -174,7 +175,7 @@ class LiftCube final : public MjEnv {
     const double* cube = d->qpos + cube_qpos_;
     const double reach = mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site);
     const double goal = mju_dist3(cube, target_);
-    const double lifted = cube[2] > kLiftHeight && Touch().any() ? 1.0 : 0.0;
+    const double lifted = cube[2] > kLiftHeight && IsGrasped() ? 1.0 : 0.0;
     const double r = 1.0 * (1.0 - std::tanh(reach / 0.1)) + 15.0 * lifted +
                      16.0 * lifted * (1.0 - std::tanh(goal / 0.3)) +
                      5.0 * lifted * (1.0 - std::tanh(goal / 0.05)) -
@@ -192,15 +193,13 @@ class LiftCube final : public MjEnv {
     const mjData* d = data();
     const double* cube = d->qpos + cube_qpos_;
     const bool lifted = cube[2] > kLiftHeight;
-    const HandTouch touch = Touch();
-    // grasped: the gripper commanded closed and both fingers on the cube
-    const bool grasped = action()[PandaIds::kArmJoints] < 0.0 && touch.left && touch.right;
+    const bool grasped = IsGrasped();
     out.push_back({"cube_height_m", cube[2]});
     out.push_back({"cube_target_distance_m", mju_dist3(cube, target_)});
     out.push_back({"tcp_cube_distance_m", mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site)});
     out.push_back({"lifted", lifted ? 1.0 : 0.0});  // the height test alone (Isaac Lab's lifted)
-    out.push_back({"lifted_touching_hand", lifted && touch.any() ? 1.0 : 0.0});  // what pays
     out.push_back({"grasped", grasped ? 1.0 : 0.0});
+    out.push_back({"lifted_grasped", lifted && grasped ? 1.0 : 0.0});  // what the reward pays
     // the open-gripper carry and batting that runs H and M settled on (docs/results.md)
     out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
     out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
@@ -208,25 +207,21 @@ class LiftCube final : public MjEnv {
   }
 
  private:
-  // which parts of the hand touch the cube in this step's contacts
-  struct HandTouch {
-    bool hand = false, left = false, right = false;
-    bool any() const { return hand || left || right; }
-  };
-  HandTouch Touch() const {
+  // the gripper is commanded closed and both fingers touch the cube in this step's contacts
+  bool IsGrasped() const {
+    if (action()[PandaIds::kArmJoints] >= 0.0) return false;
     const mjModel* m = model();
     const mjData* d = data();
-    HandTouch t;
+    bool left = false, right = false;
     for (int i = 0; i < d->ncon; ++i) {
       const int b1 = m->geom_bodyid[d->contact[i].geom1];
       const int b2 = m->geom_bodyid[d->contact[i].geom2];
       if (b1 != cube_body_ && b2 != cube_body_) continue;
       const int other = b1 == cube_body_ ? b2 : b1;
-      t.hand = t.hand || other == ids_.hand_body;
-      t.left = t.left || other == ids_.left_finger_body;
-      t.right = t.right || other == ids_.right_finger_body;
+      left = left || other == ids_.left_finger_body;
+      right = right || other == ids_.right_finger_body;
     }
-    return t;
+    return left && right;
   }
 
   // rotation vector (world frame) that turns the TCP frame into the downward grasp frame
