@@ -36,7 +36,8 @@ TEST(Config, DefaultsComeFromCodeAndFileOverrides) {
 TEST(Config, ErrorsNameFileLineAndKeyPath) {
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  learning_rat: 1\n"),
             "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
-            "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, value_coef, epochs, "
+            "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_steps, "
+            "value_coef, epochs, "
             "minibatches, max_grad_norm, init_std, normalize_observations, obs_clip, actor, critic, "
             "checkpoint_every, eval_every)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),

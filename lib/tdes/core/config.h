@@ -49,6 +49,9 @@ struct PpoConfig {
   double clip = 0.2;
   bool value_clip = true;
   double entropy_coef = 0.006;
+  // > 0: the entropy coefficient falls linearly from entropy_coef to 0 over this many PPO env
+  // steps (exploration early, precision late); 0 = constant
+  std::int64_t entropy_decay_steps = 0;
   double value_coef = 1.0;
   int epochs = 5;
   int minibatches = 4;

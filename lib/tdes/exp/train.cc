@@ -54,6 +54,7 @@ json MetricsLine(const PpoIterationStats& s, const HandoffTracker& h, double wal
           {"clip_fraction", s.clip_fraction},
           {"explained_variance", s.explained_variance},
           {"learning_rate", s.learning_rate},
+          {"entropy_coef", s.entropy_coef},
           {"action_std", s.action_std},
           {"grad_norm", s.grad_norm},
           {"steps_per_second", 0.0},

@@ -219,6 +219,13 @@ void PpoTrainer::AdaptLearningRate(double kl) {
   }
 }
 
+double PpoTrainer::EntropyCoef() const {
+  if (ppo_.entropy_decay_steps <= 0) return ppo_.entropy_coef;
+  const double progress =
+      static_cast<double>(env_steps_) / static_cast<double>(ppo_.entropy_decay_steps);
+  return ppo_.entropy_coef * std::max(0.0, 1.0 - progress);
+}
+
 void PpoTrainer::Update(PpoIterationStats& stats) {
   const auto t_update = Clock::now();
   const Eigen::Index batch = static_cast<Eigen::Index>(steps_) * num_envs_;
@@ -226,7 +233,8 @@ void PpoTrainer::Update(PpoIterationStats& stats) {
   PpoLossOptions opt;
   opt.clip = ppo_.clip;
   opt.value_coef = ppo_.value_coef;
-  opt.entropy_coef = ppo_.entropy_coef;
+  opt.entropy_coef = EntropyCoef();
+  stats.entropy_coef = opt.entropy_coef;
   opt.value_clip = ppo_.value_clip;
   opt.threads = envs_->threads();
 
