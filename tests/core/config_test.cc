@@ -36,12 +36,14 @@ TEST(Config, DefaultsComeFromCodeAndFileOverrides) {
 TEST(Config, ErrorsNameFileLineAndKeyPath) {
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  learning_rat: 1\n"),
             "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
-            "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_steps, "
-            "value_coef, epochs, "
+            "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_start, "
+            "entropy_decay_steps, value_coef, epochs, "
             "minibatches, max_grad_norm, init_std, normalize_observations, obs_clip, actor, critic, "
             "checkpoint_every, eval_every)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
+            "test.yaml:3:24: ppo.entropy_decay_steps: expected an integer >= 0 (0 = constant), got -5");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  gamma: 1.5\n"),
             "test.yaml:3:10: ppo.gamma: expected a number in [0, 1], got 1.5");
   EXPECT_EQ(ErrorOf("task: reach\nes:\n  sigma: -0.1\n"),

@@ -107,6 +107,24 @@ TEST(PpoTrainer, IterationStatsAreConsistent) {
   EXPECT_LE(s.physics_seconds + s.inference_seconds, s.collect_seconds * 1.0001);
 }
 
+// ppo.entropy_decay_start / entropy_decay_steps: the coefficient each update uses holds, then
+// falls linearly with the env steps collected before it, and stays at 0 past the decay
+TEST(PpoTrainer, EntropyCoefficientHoldsThenDecaysLinearlyToZero) {
+  Config c = SmallReach();
+  c.ppo.entropy_coef = 0.004;
+  c.ppo.entropy_decay_start = 2 * 8 * 24;  // two iterations
+  c.ppo.entropy_decay_steps = 4 * 8 * 24;  // four more
+  PpoTrainer t(c, 2, 0);
+  for (const double expected : {0.004, 0.004, 0.003, 0.002, 0.001, 0.0, 0.0}) {
+    const PpoIterationStats s = t.Iterate();  // collects 8 x 24 steps, then updates
+    EXPECT_NEAR(s.entropy_coef, expected, 1e-15) << "iteration " << s.iteration;
+  }
+  c.ppo.entropy_decay_steps = 0;  // constant
+  PpoTrainer constant(c, 2, 0);
+  EXPECT_EQ(constant.Iterate().entropy_coef, 0.004);
+  EXPECT_EQ(constant.Iterate().entropy_coef, 0.004);
+}
+
 // a short seeded run on reach improves the mean episode return (deterministic: same binary,
 // same numbers; measured -0.171 -> -0.121 over 32k env steps, seed 3)
 TEST(PpoTrainer, ImprovesReachReturnInAShortRun) {

@@ -256,6 +256,12 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"clip", [&](const YAML::Node& v, const std::string& q) { o.clip = Positive(ctx, v, q); }},
                {"value_clip", [&](const YAML::Node& v, const std::string& q) { o.value_clip = ReadBool(ctx, v, q); }},
                {"entropy_coef", [&](const YAML::Node& v, const std::string& q) { o.entropy_coef = NonNegative(ctx, v, q); }},
+               {"entropy_decay_start",
+                [&](const YAML::Node& v, const std::string& q) {
+                  const std::int64_t x = ReadInt(ctx, v, q);
+                  Require(ctx, v, q, x >= 0, "an integer >= 0", std::to_string(x));
+                  o.entropy_decay_start = x;
+                }},
                {"entropy_decay_steps",
                 [&](const YAML::Node& v, const std::string& q) {
                   const std::int64_t x = ReadInt(ctx, v, q);
@@ -432,6 +438,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "clip", Num(p.clip));
   Line(o, 2, "value_clip", Bool(p.value_clip));
   Line(o, 2, "entropy_coef", Num(p.entropy_coef));
+  Line(o, 2, "entropy_decay_start", std::to_string(p.entropy_decay_start));
   Line(o, 2, "entropy_decay_steps", std::to_string(p.entropy_decay_steps));
   Line(o, 2, "value_coef", Num(p.value_coef));
   Line(o, 2, "epochs", std::to_string(p.epochs));
@@ -497,6 +504,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"clip", p.clip},
         {"value_clip", p.value_clip},
         {"entropy_coef", p.entropy_coef},
+        {"entropy_decay_start", p.entropy_decay_start},
         {"entropy_decay_steps", p.entropy_decay_steps},
         {"value_coef", p.value_coef},
         {"epochs", p.epochs},

@@ -49,8 +49,10 @@ struct PpoConfig {
   double clip = 0.2;
   bool value_clip = true;
   double entropy_coef = 0.006;
-  // > 0: the entropy coefficient falls linearly from entropy_coef to 0 over this many PPO env
-  // steps (exploration early, precision late); 0 = constant
+  // > 0: the entropy coefficient stays at entropy_coef for the first entropy_decay_start PPO env
+  // steps, then falls linearly to 0 over entropy_decay_steps more (exploration early, precision
+  // late); 0 = constant
+  std::int64_t entropy_decay_start = 0;
   std::int64_t entropy_decay_steps = 0;
   double value_coef = 1.0;
   int epochs = 5;
