@@ -6,13 +6,14 @@
 #   24-step one;
 # - [128, 64] networks instead of [256, 128, 64]: 2.3x the env steps per second on one thread, as
 #   good per env step in the runs made;
-# - init_std 0.5 and an entropy bonus of 0.003 (Isaac Lab: 1.0 and 0.006), desired_kl 0.02 (0.01):
-#   at 0.006 the std rose past 1.4 and most iterations ended with the rate at its 1e-5 floor;
-#   with no bonus the std fell to 0.12 by 8M env steps and, since the lifting reward needs a grasp,
-#   PPO never closed the gripper (run N); with 0.003 the std stayed near 0.48 and the mean-action
-#   policy grasped and lifted the cube by 4.3M steps (run Q, docs/results.md).
+# - init_std 0.5 and an entropy bonus of 0.003 for 5M env steps, falling linearly to 0 by 10M
+#   (Isaac Lab: 1.0 and 0.006, constant), desired_kl 0.02 (0.01). The lifting reward needs a grasp:
+#   with no bonus (or 0.001, or 0.003 decaying from the start) the std fell below 0.19 by 4M steps
+#   and PPO never closed the gripper (runs N, R, S); with 0.003 held, the policy grasped by 4.3M
+#   steps (run Q) but its std rose to 0.74 and it could not hold the cube at the target (Q2); with
+#   the decay, run T handed off at 50% rolling success after 11.4M steps (docs/results.md).
 # Budget and handoff: the paper's 83:17 split, or 50% rolling success. 24M env steps caps PPO at
-# 19.9M: seed 0 (run L) reached 50% rolling success at 18.05M (38.7 min on 2 threads).
+# 19.9M: seed 0 (run T) reached 50% rolling success at 11.4M.
 # Evaluations (200 mean-action episodes, outside the budget) every 50 PPO iterations and every 20
 # ES generations: at every 5 generations they cost 60% on top of the candidates' own env steps.
 task: lift_cube
@@ -38,6 +39,8 @@ ppo:
   clip: 0.2
   value_clip: true
   entropy_coef: 0.003
+  entropy_decay_start: 5000000
+  entropy_decay_steps: 5000000
   value_coef: 1.0
   epochs: 5
   minibatches: 4
