@@ -11,7 +11,8 @@
 #   with no bonus (or 0.001, or 0.003 decaying from the start) the std fell below 0.19 by 4M steps
 #   and PPO never closed the gripper (runs N, R, S); with 0.003 held, the policy grasped by 4.3M
 #   steps (run Q) but its std rose to 0.74 and it could not hold the cube at the target (Q2); with
-#   the decay, run T handed off at 50% rolling success after 11.4M steps (docs/results.md).
+#   the decay, run T handed off at 50% rolling success after 11.4M steps and, trained on, passed
+#   50% mean-action success at 15.97M (0.89 at 17.8M; docs/results.md).
 # Budget and handoff: the paper's 83:17 split, or 50% rolling success. 24M env steps caps PPO at
 # 19.9M: seed 0 (run T) reached 50% rolling success at 11.4M.
 # Evaluations (200 mean-action episodes, outside the budget) every 50 PPO iterations and every 20
