@@ -13,8 +13,10 @@
 #   steps (run Q) but its std rose to 0.74 and it could not hold the cube at the target (Q2); with
 #   the decay, run T handed off at 50% rolling success after 11.4M steps and, trained on, passed
 #   50% mean-action success at 15.97M (0.89 at 17.8M; docs/results.md).
-# Budget and handoff: the paper's 83:17 split, or 50% rolling success. 24M env steps caps PPO at
-# 19.9M: seed 0 (run T) reached 50% rolling success at 11.4M.
+# Budget and handoff: the paper's 83:17 split, or 50% mean-action success at the periodic
+# evaluation. Rolling training success (off here) fired at 11.4M on seed 0 (run T) while the mean
+# policy, the one the refiner perturbs, succeeded in 1.5% of episodes; its periodic evaluation
+# passed 50% at 15.97M. 24M env steps cap PPO at 19.9M.
 # Evaluations (200 mean-action episodes, outside the budget) every 50 PPO iterations and every 20
 # ES generations: at every 5 generations they cost 60% on top of the candidates' own env steps.
 task: lift_cube
@@ -26,7 +28,8 @@ budget:
   total_env_steps: 24000000
   handoff:
     enabled: true
-    success_rate: 0.5
+    success_rate: 0
+    eval_success_rate: 0.5
     window: 200
     plateau_iterations: 0
     max_fraction: 0.83

@@ -44,6 +44,8 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
             "test.yaml:3:24: ppo.entropy_decay_steps: expected an integer >= 0 (0 = constant), got -5");
+  EXPECT_EQ(ErrorOf("task: reach\nbudget:\n  handoff: {eval_success_rate: 2}\n"),
+            "test.yaml:3:32: budget.handoff.eval_success_rate: expected a number in [0, 1], got 2");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  gamma: 1.5\n"),
             "test.yaml:3:10: ppo.gamma: expected a number in [0, 1], got 1.5");
   EXPECT_EQ(ErrorOf("task: reach\nes:\n  sigma: -0.1\n"),
@@ -102,11 +104,13 @@ TEST(Config, ResolvedYamlAndJsonRoundTripExactly) {
   c.es.sigma = 1.0 / 3.0;
   c.budget.total_env_steps = 123456789;
   c.ppo.critic.activation = "tanh";
+  c.budget.handoff.eval_success_rate = 0.45;
   const Config y = ParseConfig(ConfigToYaml(c), "resolved.yaml");
   const Config j = ConfigFromJson(ConfigToJson(c), "json");
   EXPECT_EQ(ConfigToJson(y), ConfigToJson(c));
   EXPECT_EQ(ConfigToJson(j), ConfigToJson(c));
   EXPECT_EQ(y.ppo.learning_rate, 0.1 + 0.2);
+  EXPECT_EQ(j.budget.handoff.eval_success_rate, 0.45);
   EXPECT_EQ(OverrideConfig(c, {"ppo.epochs=2"}).ppo.epochs, 2);
 }
 

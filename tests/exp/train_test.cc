@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -189,6 +190,39 @@ TEST(RunTraining, MaxFractionHandoffWritesHandoffCheckpoint) {
   EXPECT_EQ(summary["remaining_env_steps"], 8 * 24 * 5);
 }
 
+TEST(RunTraining, EvalSuccessHandoffNeedsThePeriodicEvaluation) {
+  Config c = Tiny();
+  c.budget.handoff.enabled = true;
+  c.budget.handoff.eval_success_rate = 0.5;
+  c.ppo.eval_every = 0;
+  const fs::path out = Fresh("eval_handoff_without_eval");
+  EXPECT_THROW(Train(c, out), UsageError);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(RunTraining, PeriodicEvaluationFeedsTheHandoffAndTheCheckpoint) {
+  Config c = Tiny();
+  c.budget.handoff.enabled = true;
+  c.budget.handoff.success_rate = 0.0;
+  c.budget.handoff.max_fraction = 0.5;  // 3 iterations
+  c.budget.handoff.eval_success_rate = 1.0;
+  c.ppo.eval_every = 1;
+  c.eval.episodes = 2;
+  const fs::path out = Fresh("eval_handoff");
+  const TrainResult r = Train(c, out);
+  const auto lines = Metrics(out);
+  ASSERT_EQ(lines.size(), 3u);
+  ASSERT_TRUE(lines.back().contains("eval_success"));
+  const double last_eval = lines.back()["eval_success"].get<double>();
+  // an untrained reach policy does not succeed on every eval episode: the budget stops it
+  ASSERT_LT(last_eval, 1.0);
+  EXPECT_EQ(r.reason, StopReason::kMaxFraction);
+  std::ifstream s(out / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(s)["eval_success"].get<double>(), last_eval);
+  const Checkpoint ck = LoadCheckpoint(out / "checkpoints/handoff.ckpt", "reach");
+  EXPECT_EQ(ck.state["handoff"]["eval_success"].get<double>(), last_eval);
+}
+
 TEST(HandoffTracker, SuccessWindowAndPlateau) {
   BudgetConfig b;
   b.total_env_steps = 1000;
@@ -220,6 +254,29 @@ TEST(HandoffTracker, SuccessWindowAndPlateau) {
   HandoffTracker q(b);
   q.FromJson(p.ToJson());
   EXPECT_EQ(q.Check(0, 100), StopReason::kPlateau);
+
+  // mean-action success at the periodic evaluation: nothing before the first evaluation
+  b.handoff.plateau_iterations = 0;
+  b.handoff.eval_success_rate = 0.5;
+  HandoffTracker e(b);
+  EXPECT_TRUE(std::isnan(e.eval_success()));
+  EXPECT_EQ(e.Check(0, 100), StopReason::kNone);
+  e.ObserveEval(0.49);
+  EXPECT_EQ(e.Check(0, 100), StopReason::kNone);
+  e.ObserveEval(0.5);
+  EXPECT_EQ(e.Check(0, 100), StopReason::kEvalSuccess);
+  HandoffTracker e2(b);
+  e2.FromJson(e.ToJson());
+  EXPECT_EQ(e2.eval_success(), 0.5);
+  EXPECT_EQ(e2.Check(0, 100), StopReason::kEvalSuccess);
+  nlohmann::json old_state = e.ToJson();  // written before the criterion existed
+  old_state.erase("eval_success");
+  e2.FromJson(old_state);
+  EXPECT_TRUE(std::isnan(e2.eval_success()));
+  b.handoff.eval_success_rate = 0.0;  // off
+  HandoffTracker e3(b);
+  e3.ObserveEval(1.0);
+  EXPECT_EQ(e3.Check(0, 100), StopReason::kNone);
 
   b.handoff.enabled = false;
   HandoffTracker off(b);

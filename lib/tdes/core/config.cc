@@ -234,6 +234,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                   Section(ctx, v, q,
                           {{"enabled", [&](const YAML::Node& w, const std::string& r) { h.enabled = ReadBool(ctx, w, r); }},
                            {"success_rate", [&](const YAML::Node& w, const std::string& r) { h.success_rate = Unit(ctx, w, r); }},
+                           {"eval_success_rate", [&](const YAML::Node& w, const std::string& r) { h.eval_success_rate = Unit(ctx, w, r); }},
                            {"window", [&](const YAML::Node& w, const std::string& r) { h.window = IntAtLeast(ctx, w, r, 1); }},
                            {"plateau_iterations", [&](const YAML::Node& w, const std::string& r) { h.plateau_iterations = IntAtLeast(ctx, w, r, 0); }},
                            {"max_fraction", [&](const YAML::Node& w, const std::string& r) { h.max_fraction = HalfOpenUnit(ctx, w, r); }}});
@@ -424,6 +425,7 @@ std::string ConfigToYaml(const Config& c) {
   const HandoffConfig& h = c.budget.handoff;
   Line(o, 4, "enabled", Bool(h.enabled));
   Line(o, 4, "success_rate", Num(h.success_rate));
+  Line(o, 4, "eval_success_rate", Num(h.eval_success_rate));
   Line(o, 4, "window", std::to_string(h.window));
   Line(o, 4, "plateau_iterations", std::to_string(h.plateau_iterations));
   Line(o, 4, "max_fraction", Num(h.max_fraction));
@@ -491,6 +493,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"handoff",
          {{"enabled", h.enabled},
           {"success_rate", h.success_rate},
+          {"eval_success_rate", h.eval_success_rate},
           {"window", h.window},
           {"plateau_iterations", h.plateau_iterations},
           {"max_fraction", h.max_fraction}}}}},

@@ -24,6 +24,10 @@ struct EnvConfig {
 struct HandoffConfig {
   bool enabled = true;              // false: PPO runs to the full budget (the PPO-only arm)
   double success_rate = 0.5;        // rolling training success that triggers handoff; 0 = off
+  // mean-action success at the periodic evaluation (ppo.eval_every) that triggers handoff; 0 = off.
+  // The refiner's candidates act with almost no noise, so this is the success they start from,
+  // while rolling training success includes PPO's exploration noise.
+  double eval_success_rate = 0.0;
   int window = 200;                 // finished training episodes in the rolling success
   int plateau_iterations = 0;       // iterations without a new best return; 0 = off
   double max_fraction = 0.83;       // PPO's share of total_env_steps (always on when enabled)

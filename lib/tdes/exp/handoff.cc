@@ -11,6 +11,8 @@ std::string StopReasonName(StopReason r) {
       return "none";
     case StopReason::kSuccessRate:
       return "success_rate";
+    case StopReason::kEvalSuccess:
+      return "eval_success";
     case StopReason::kPlateau:
       return "plateau";
     case StopReason::kMaxFraction:
@@ -70,6 +72,9 @@ StopReason HandoffTracker::Check(std::int64_t env_steps, std::int64_t next_batch
     if (h.success_rate > 0.0 && full && rolling_success() >= h.success_rate) {
       return StopReason::kSuccessRate;
     }
+    if (h.eval_success_rate > 0.0 && eval_success_ >= h.eval_success_rate) {  // false while NaN
+      return StopReason::kEvalSuccess;
+    }
     if (h.plateau_iterations > 0 && has_best_ && stale_ >= h.plateau_iterations) {
       return StopReason::kPlateau;
     }
@@ -85,7 +90,8 @@ nlohmann::json HandoffTracker::ToJson() const {
           {"return", ToBinary(std::vector<double>(return_.begin(), return_.end()))},
           {"best_return", best_return_},
           {"has_best", has_best_},
-          {"stale", stale_}};
+          {"stale", stale_},
+          {"eval_success", std::isnan(eval_success_) ? nlohmann::json(nullptr) : nlohmann::json(eval_success_)}};
 }
 
 void HandoffTracker::FromJson(const nlohmann::json& j) {
@@ -96,6 +102,9 @@ void HandoffTracker::FromJson(const nlohmann::json& j) {
   best_return_ = j.at("best_return").get<double>();
   has_best_ = j.at("has_best").get<bool>();
   stale_ = j.at("stale").get<int>();
+  // absent in checkpoints written before the evaluation criterion existed
+  const auto e = j.find("eval_success");
+  eval_success_ = e == j.end() || e->is_null() ? std::numeric_limits<double>::quiet_NaN() : e->get<double>();
   const std::size_t window = static_cast<std::size_t>(budget_.handoff.window);
   while (success_.size() > window) {
     success_.pop_front();

@@ -2,14 +2,15 @@
 //
 // With handoff enabled PPO may use floor(max_fraction x total_env_steps) env steps and hands over
 // as soon as any criterion fires: rolling success over the last `window` finished training
-// episodes >= success_rate (once the window is full; success_rate 0 = off), no new best rolling
-// return for plateau_iterations iterations (0 = off), or the next iteration would exceed the
-// PPO share. With handoff disabled PPO runs until the next iteration would exceed the whole
+// episodes >= success_rate (once the window is full; success_rate 0 = off), mean-action success
+// at the latest periodic evaluation >= eval_success_rate (0 = off), no new best rolling return for
+// plateau_iterations iterations (0 = off), or the next iteration would exceed the PPO share. With handoff disabled PPO runs until the next iteration would exceed the whole
 // budget (the PPO-only arm). Criteria are checked between iterations.
 #pragma once
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <span>
 #include <string>
 
@@ -20,12 +21,13 @@
 
 namespace tdes {
 
-enum class StopReason { kNone, kSuccessRate, kPlateau, kMaxFraction, kBudget };
+enum class StopReason { kNone, kSuccessRate, kEvalSuccess, kPlateau, kMaxFraction, kBudget };
 
-// "success_rate", "plateau", "max_fraction", "budget" (or "none")
+// "success_rate", "eval_success", "plateau", "max_fraction", "budget" (or "none")
 std::string StopReasonName(StopReason r);
 inline bool IsHandoff(StopReason r) {
-  return r == StopReason::kSuccessRate || r == StopReason::kPlateau || r == StopReason::kMaxFraction;
+  return r == StopReason::kSuccessRate || r == StopReason::kEvalSuccess || r == StopReason::kPlateau ||
+         r == StopReason::kMaxFraction;
 }
 
 class HandoffTracker {
@@ -36,12 +38,16 @@ class HandoffTracker {
   std::int64_t ppo_budget() const;
   // feeds one iteration's finished episodes
   void Observe(std::span<const EpisodeStat> episodes);
+  // feeds the success rate of a periodic mean-action evaluation
+  void ObserveEval(double success_rate) { eval_success_ = success_rate; }
   // the criterion that stops PPO before an iteration of next_batch steps (kNone: go on)
   StopReason Check(std::int64_t env_steps, std::int64_t next_batch) const;
 
   // NaN until the window has one episode
   double rolling_success() const;
   double rolling_return() const;
+  // the latest periodic evaluation's success rate; NaN before the first
+  double eval_success() const { return eval_success_; }
   int window_fill() const { return static_cast<int>(success_.size()); }
   int stale_iterations() const { return stale_; }
 
@@ -56,6 +62,7 @@ class HandoffTracker {
   double best_return_ = 0.0;
   bool has_best_ = false;
   int stale_ = 0;
+  double eval_success_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace tdes

@@ -113,6 +113,10 @@ TrainResult RunTraining(const TrainOptions& o) {
                      " env steps, less than one iteration (env.num_envs x ppo.steps_per_env = " +
                      std::to_string(batch) + ")");
   }
+  if (cfg.budget.handoff.enabled && cfg.budget.handoff.eval_success_rate > 0.0 && cfg.ppo.eval_every == 0) {
+    throw UsageError("budget.handoff.eval_success_rate = " + Fixed(cfg.budget.handoff.eval_success_rate, 3) +
+                     " needs the periodic evaluation it reads: set ppo.eval_every > 0");
+  }
   Checkpoint resume_from;
   if (o.resume) {
     resume_from = LoadCheckpoint(latest, cfg.task);
@@ -182,6 +186,7 @@ TrainResult RunTraining(const TrainOptions& o) {
       line["eval_success"] = e.success_rate;
       line["eval_return"] = e.mean_return;
       line["eval_seconds"] = e.wall_seconds;
+      tracker.ObserveEval(e.success_rate);
       eval_note = "  eval " + Fixed(e.success_rate, 2);
     }
     metrics << line.dump() << "\n";
@@ -251,6 +256,7 @@ TrainResult RunTraining(const TrainOptions& o) {
       {"remaining_env_steps", cfg.budget.total_env_steps - result.ppo_env_steps},
       {"rolling_success", result.rolling_success},
       {"rolling_return", tracker.rolling_return()},
+      {"eval_success", tracker.eval_success()},
       {"window_episodes", tracker.window_fill()},
       {"wall_seconds", wall},
       {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
