@@ -157,6 +157,44 @@ TEST(RunTraining, SameSeedGivesIdenticalCheckpoints) {
   EXPECT_EQ(Bytes(a / "checkpoints/final.ckpt"), Bytes(b / "checkpoints/final.ckpt"));
 }
 
+// the checkpoint with the thread count it was written under set to `threads`, as bytes
+std::string CheckpointAtThreads(const fs::path& file, int threads) {
+  Checkpoint c = LoadCheckpoint(file);
+  c.config["threads"] = threads;
+  const fs::path copy = file.parent_path() / "normalized.ckpt";
+  SaveCheckpoint(c, copy);
+  return Bytes(copy);
+}
+
+TEST(RunTraining, ThreadCountDoesNotChangeTheResult) {
+  // 24 envs x 24 steps in one minibatch: three loss chunks and 12 envs per thread, so both the
+  // rollout and the update really run in parallel at 2 threads
+  Config c = Tiny(24 * 24 * 4);
+  c.env.num_envs = 24;
+  c.ppo.minibatches = 1;
+  Config one = c, two = c;
+  one.threads = 1;
+  two.threads = 2;
+  const fs::path a = Fresh("threads1"), b = Fresh("threads2"), r = Fresh("threads1then2");
+  Train(one, a);
+  Train(two, b);
+  Train(one, r, false, 2);  // interrupted after iteration 2, resumed at the other thread count
+  Train(two, r, /*resume=*/true);
+  const std::string reference = CheckpointAtThreads(a / "checkpoints/final.ckpt", 2);
+  EXPECT_EQ(CheckpointAtThreads(b / "checkpoints/final.ckpt", 2), reference);
+  EXPECT_EQ(CheckpointAtThreads(r / "checkpoints/final.ckpt", 2), reference);
+  const auto la = Metrics(a), lb = Metrics(b), lr = Metrics(r);
+  ASSERT_EQ(la.size(), 4u);
+  ASSERT_EQ(lb.size(), 4u);
+  ASSERT_EQ(lr.size(), 4u);
+  for (std::size_t i = 0; i < la.size(); ++i) {
+    for (const char* key : {"mean_return", "policy_loss", "value_loss", "approx_kl", "action_std"}) {
+      EXPECT_EQ(la[i][key], lb[i][key]) << key << " at " << i;
+      EXPECT_EQ(la[i][key], lr[i][key]) << key << " at " << i;
+    }
+  }
+}
+
 TEST(RunTraining, ResumeWithALargerBudgetContinues) {
   const fs::path out = Fresh("extend");
   Train(Tiny(), out);

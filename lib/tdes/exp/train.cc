@@ -128,10 +128,8 @@ TrainResult RunTraining(const TrainOptions& o) {
                        "' (only budget.*, threads, es.*, eval.*, ppo.checkpoint_every and "
                        "ppo.eval_every may change)");
     }
-    if (stored.threads != cfg.threads) {
-      spdlog::warn("resuming with threads {} (the run used {}): results stay valid but are not "
-                   "bit-identical to an uninterrupted run", cfg.threads, stored.threads);
-    }
+    // another thread count is fine: envs draw from their own streams and every reduction runs in
+    // a fixed chunk order, so results do not depend on it (test RunTraining.ThreadCountDoesNotChangeTheResult)
   }
   PrepareRunFolder(o.out, cfg, o.resume, o.force);
   RunLogFile log_file(o.out / "train.log");
