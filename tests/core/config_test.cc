@@ -44,6 +44,10 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
             "test.yaml:3:24: ppo.entropy_decay_steps: expected an integer >= 0 (0 = constant), got -5");
+  EXPECT_EQ(ErrorOf("task: reach\nbudget:\n  total_env_steps: 0\n"),
+            "test.yaml:3:20: budget.total_env_steps: expected an integer >= 1, got 0");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_start: -1\n"),
+            "test.yaml:3:24: ppo.entropy_decay_start: expected an integer >= 0, got -1");
   EXPECT_EQ(ErrorOf("task: reach\nbudget:\n  handoff: {eval_success_rate: 2}\n"),
             "test.yaml:3:32: budget.handoff.eval_success_rate: expected a number in [0, 1], got 2");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  gamma: 1.5\n"),

@@ -152,6 +152,14 @@ int IntAtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std
   return static_cast<int>(x);
 }
 
+// env-step counts, which pass int's range
+std::int64_t Int64AtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
+                          const std::string& note = "") {
+  const std::int64_t x = ReadInt(ctx, n, path);
+  Require(ctx, n, path, x >= lo, "an integer >= " + std::to_string(lo) + note, std::to_string(x));
+  return x;
+}
+
 using Handler = std::function<void(const YAML::Node&, const std::string&)>;
 
 // walks a map section: every key must have a handler
@@ -224,11 +232,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
           Section(
               ctx, n, p,
               {{"total_env_steps",
-                [&](const YAML::Node& v, const std::string& q) {
-                  const std::int64_t x = ReadInt(ctx, v, q);
-                  Require(ctx, v, q, x >= 1, "an integer >= 1", std::to_string(x));
-                  c.budget.total_env_steps = x;
-                }},
+                [&](const YAML::Node& v, const std::string& q) { c.budget.total_env_steps = Int64AtLeast(ctx, v, q, 1); }},
                {"handoff", [&](const YAML::Node& v, const std::string& q) {
                   HandoffConfig& h = c.budget.handoff;
                   Section(ctx, v, q,
@@ -258,16 +262,10 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"value_clip", [&](const YAML::Node& v, const std::string& q) { o.value_clip = ReadBool(ctx, v, q); }},
                {"entropy_coef", [&](const YAML::Node& v, const std::string& q) { o.entropy_coef = NonNegative(ctx, v, q); }},
                {"entropy_decay_start",
-                [&](const YAML::Node& v, const std::string& q) {
-                  const std::int64_t x = ReadInt(ctx, v, q);
-                  Require(ctx, v, q, x >= 0, "an integer >= 0", std::to_string(x));
-                  o.entropy_decay_start = x;
-                }},
+                [&](const YAML::Node& v, const std::string& q) { o.entropy_decay_start = Int64AtLeast(ctx, v, q, 0); }},
                {"entropy_decay_steps",
                 [&](const YAML::Node& v, const std::string& q) {
-                  const std::int64_t x = ReadInt(ctx, v, q);
-                  Require(ctx, v, q, x >= 0, "an integer >= 0 (0 = constant)", std::to_string(x));
-                  o.entropy_decay_steps = x;
+                  o.entropy_decay_steps = Int64AtLeast(ctx, v, q, 0, " (0 = constant)");
                 }},
                {"value_coef", [&](const YAML::Node& v, const std::string& q) { o.value_coef = NonNegative(ctx, v, q); }},
                {"epochs", [&](const YAML::Node& v, const std::string& q) { o.epochs = IntAtLeast(ctx, v, q, 1, 1000); }},
