@@ -156,10 +156,7 @@ TEST(LiftCube, CubeOffTheTableTerminates) {
 TEST(LiftCube, ScriptedExpertSolvesIt) {
   const long warnings_before = MujocoWarningCount();
   const TaskEntry& task = FindTask("lift_cube");
-  EvalOptions options;
-  options.episodes = 100;
-  options.seed = 2024;
-  options.threads = 2;
+  const EvalOptions options{.episodes = 100, .seed = 2024, .threads = 2};
   const EvalResult r = Evaluate(task, LoadTaskModel(task), ScriptedPolicy(), options);
   EXPECT_GE(r.success_rate, 0.9);
   EXPECT_GE(r.success_any_rate, r.success_rate);
@@ -178,10 +175,7 @@ const DiagnosticSummary& Find(const EvalResult& r, const std::string& name) {
 
 TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
   const TaskEntry& task = FindTask("lift_cube");
-  EvalOptions options;
-  options.episodes = 12;
-  options.seed = 2024;
-  options.threads = 2;
+  EvalOptions options{.episodes = 12, .seed = 2024, .threads = 2};
   const SharedModel model = LoadTaskModel(task);
   const EvalResult plain = Evaluate(task, model, ScriptedPolicy(), options);
   options.diagnose = true;
@@ -229,10 +223,7 @@ TEST(LiftCube, CubeInTheAirButNotGraspedEarnsNoLiftingReward) {
 
 TEST(LiftCube, ZeroPolicyFails) {
   const TaskEntry& task = FindTask("lift_cube");
-  EvalOptions options;
-  options.episodes = 50;
-  options.seed = 2024;
-  options.threads = 2;
+  const EvalOptions options{.episodes = 50, .seed = 2024, .threads = 2};
   const EvalResult r = Evaluate(task, LoadTaskModel(task), ZeroPolicy(), options);
   EXPECT_EQ(r.success_rate, 0.0);
   EXPECT_EQ(r.success_any_rate, 0.0);

@@ -47,10 +47,7 @@ TEST(OpenDrawer, ZeroActionHoldsPoseAndDrawerStaysShut) {
 TEST(OpenDrawer, ScriptedPolicySolvesTheTask) {
   const long warnings_before = MujocoWarningCount();
   const TaskEntry& task = FindTask("open_drawer");
-  EvalOptions options;
-  options.episodes = 100;
-  options.seed = 42;
-  options.threads = 2;
+  const EvalOptions options{.episodes = 100, .seed = 42, .threads = 2};
   const EvalResult r = Evaluate(task, LoadTaskModel(task), ScriptedPolicy(), options);
   EXPECT_GE(r.success_rate, 0.9);
   EXPECT_GE(r.success_any_rate, r.success_rate);
@@ -61,10 +58,7 @@ TEST(OpenDrawer, ScriptedPolicySolvesTheTask) {
 // doing nothing never opens the drawer
 TEST(OpenDrawer, ZeroPolicyFails) {
   const TaskEntry& task = FindTask("open_drawer");
-  EvalOptions options;
-  options.episodes = 8;
-  options.seed = 43;
-  options.threads = 2;
+  const EvalOptions options{.episodes = 8, .seed = 43, .threads = 2};
   const EvalResult r = Evaluate(task, LoadTaskModel(task), ZeroPolicy(), options);
   EXPECT_EQ(r.success_any_rate, 0.0);
   EXPECT_EQ(r.unstable_resets, 0);

@@ -192,10 +192,7 @@ TEST_F(PegInsertTest, SuccessTestMatchesTheGeometry) {
 // tests/long/peg_insert_expert_test.cc
 TEST_F(PegInsertTest, ScriptedExpertInsertsAndZeroPolicyDoesNot) {
   const long warnings = MujocoWarningCount();
-  EvalOptions options;
-  options.episodes = 30;
-  options.seed = 2024;
-  options.threads = 2;
+  EvalOptions options{.episodes = 30, .seed = 2024, .threads = 2};
   const EvalResult scripted = Evaluate(task_, model_, ScriptedPolicy(), options);
   EXPECT_GE(scripted.success_rate, 0.9);
   EXPECT_EQ(scripted.unstable_resets, 0);

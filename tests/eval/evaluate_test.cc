@@ -17,11 +17,7 @@ namespace {
 TEST(EvaluateDiagnostics, EveryTaskReportsConsistentSummaries) {
   for (const TaskEntry& task : Tasks()) {
     SCOPED_TRACE(task.spec.name);
-    EvalOptions options;
-    options.episodes = 3;
-    options.seed = 7;
-    options.threads = 2;
-    options.diagnose = true;
+    const EvalOptions options{.episodes = 3, .seed = 7, .threads = 2, .diagnose = true};
     const EvalResult r = Evaluate(task, LoadTaskModel(task), ZeroPolicy(), options);
     ASSERT_FALSE(r.diagnostics.empty());
     std::set<std::string> names;
@@ -46,11 +42,7 @@ TEST(EvaluateDiagnostics, EveryTaskReportsConsistentSummaries) {
 TEST(EvaluateDiagnostics, TheFinalStepIsTheOneSuccessIsTestedOn) {
   // reach's scripted expert succeeds at every final step: the TCP is then within 2 cm
   const TaskEntry& task = FindTask("reach");
-  EvalOptions options;
-  options.episodes = 6;
-  options.seed = 3;
-  options.threads = 2;
-  options.diagnose = true;
+  const EvalOptions options{.episodes = 6, .seed = 3, .threads = 2, .diagnose = true};
   const EvalResult r = Evaluate(task, LoadTaskModel(task), ScriptedPolicy(), options);
   ASSERT_EQ(r.success_rate, 1.0);
   ASSERT_EQ(r.diagnostics[0].name, "tcp_target_distance_m");

@@ -21,10 +21,7 @@ namespace fs = std::filesystem;
 
 EvalResult MeanActionEval(const fs::path& checkpoint, const Config& cfg) {
   const TaskEntry& task = FindTask("reach");
-  EvalOptions eo;
-  eo.episodes = 200;
-  eo.seed = cfg.eval.seed;
-  eo.threads = 2;
+  const EvalOptions eo{.episodes = 200, .seed = cfg.eval.seed, .threads = 2};
   return EvaluateMeanActions(task, LoadTaskModel(task), PolicyFromCheckpoint(LoadCheckpoint(checkpoint)),
                              eo);
 }

@@ -13,10 +13,7 @@ TEST(PegInsertLong, ScriptedExpertInsertsIn100EpisodesAndZeroPolicyDoesNot) {
   const TaskEntry& task = FindTask("peg_insert");
   SharedModel model = LoadTaskModel(task);
   const long warnings = MujocoWarningCount();
-  EvalOptions options;
-  options.episodes = 100;
-  options.seed = 2024;
-  options.threads = 2;
+  EvalOptions options{.episodes = 100, .seed = 2024, .threads = 2};
   const EvalResult scripted = Evaluate(task, model, ScriptedPolicy(), options);
   EXPECT_GE(scripted.success_rate, 0.9);
   EXPECT_EQ(scripted.unstable_resets, 0);

@@ -33,10 +33,7 @@ TEST(ReachLearning, ConfigReachesNinetyPercentSuccess) {
   const Checkpoint c = LoadCheckpoint(r.checkpoint, "reach");
   auto policy = std::make_shared<Policy>(PolicyFromCheckpoint(c));
   auto ws = std::make_shared<PolicyBuffers>();
-  EvalOptions eo;
-  eo.episodes = 200;
-  eo.seed = o.config.eval.seed;
-  eo.threads = 2;
+  const EvalOptions eo{.episodes = 200, .seed = o.config.eval.seed, .threads = 2};
   const TaskEntry& task = FindTask("reach");
   const EvalResult e = Evaluate(task, LoadTaskModel(task),
                                 [policy, ws](VecEnv&, const RowMatrix& obs, RowMatrix& act) {

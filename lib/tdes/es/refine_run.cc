@@ -62,11 +62,7 @@ CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Polic
                           std::span<const double> theta, const Config& cfg) {
   policy.parameters() =
       Eigen::Map<const Vector>(theta.data(), static_cast<Eigen::Index>(theta.size()));
-  EvalOptions eo;
-  eo.episodes = cfg.eval.episodes;
-  eo.seed = cfg.eval.seed;
-  eo.threads = cfg.threads;
-  const EvalResult r = EvaluateMeanActions(task, model, policy, eo);
+  const EvalResult r = EvaluateMeanActions(task, model, policy, RunEvalOptions(cfg));
   return {r.mean_return, r.success_rate, r.env_steps};
 }
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "tdes/core/config.h"
 #include "tdes/env/vec_env.h"
 #include "tdes/nn/policy.h"
 
@@ -27,6 +28,12 @@ struct EvalOptions {
   int max_envs = 256;
   bool diagnose = false;  // summarize the task's MjEnv::Diagnose quantities over the episodes
 };
+
+// The evaluation a run config asks for (eval.episodes from eval.seed at the run's threads): the
+// periodic evaluations of PPO and ES and the final `tdes-eval policy` use the same episodes.
+inline EvalOptions RunEvalOptions(const Config& cfg) {
+  return {.episodes = cfg.eval.episodes, .seed = cfg.eval.seed, .threads = cfg.threads};
+}
 
 // One task diagnostic over the counted episodes: its mean and range over every step, and its mean
 // at the episodes' final steps (where success is tested).

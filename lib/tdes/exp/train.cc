@@ -158,10 +158,7 @@ TrainResult RunTraining(const TrainOptions& o) {
   // periodic mean-action evaluation on the eval seeds: reported in metrics.jsonl, never counted
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
-  EvalOptions eval_options;
-  eval_options.episodes = cfg.eval.episodes;
-  eval_options.seed = cfg.eval.seed;
-  eval_options.threads = cfg.threads;
+  const EvalOptions eval_options = RunEvalOptions(cfg);
 
   std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
