@@ -61,6 +61,12 @@ for seed in (0, 1):
     assert cells[2:] == [f"{a:.3f}" for a in arms], (cells, arms)
 assert not (out / "reach" / "seed0" / "ppo" / "handoff-eval.json").exists()  # not copied into the PPO arm
 PY
+# final evaluations run on the test episodes (--eval-seed, default 2000000), not on the configs'
+# eval.seed that the periodic evaluations used
+/usr/bin/python3 - "$csv" <<'PY' || fail "final evaluations not on the test seed"
+import csv, sys
+assert {r["eval_seed"] for r in csv.DictReader(open(sys.argv[1]))} == {"2000000"}
+PY
 # one pretraining per seed feeds every ES arm
 for m in gaussian tdes gaussian_matched; do
   grep -q "seed0/pretrain/checkpoints/handoff.ckpt" "$tmp/study/reach/seed0/$m/summary.json" ||
@@ -71,6 +77,17 @@ before=$(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json")
 "$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
   --build "$build" -j 2 --threads 1 > "$tmp/second.log" 2>&1 || fail "second sweep failed"
 [[ $(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json") == "$before" ]] || fail "finished run was redone"
+# other test episodes: only the evaluations are redone
+"$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
+  --build "$build" -j 2 --threads 1 --eval-seed 7 > "$tmp/third.log" 2>&1 || fail "re-evaluating sweep failed"
+[[ $(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json") == "$before" ]] || fail "a run was redone for new eval seeds"
+/usr/bin/python3 - "$tmp/study" <<'PY' || fail "evaluations not redone on the new seed"
+import csv, json, sys
+from pathlib import Path
+out = Path(sys.argv[1])
+assert {r["eval_seed"] for r in csv.DictReader(open(out / "results.csv"))} == {"7"}
+assert json.load(open(out / "reach/seed1/pretrain/handoff-eval.json"))["seed"] == 7
+PY
 # interrupted: SIGTERM to the sweep reaches the running app once (it checkpoints and exits 143),
 # no further run starts, and the sweep exits 143. A large budget keeps the first run going.
 "$src/scripts/sweep" --tasks reach --seeds 0-2 --configs "$tmp/configs" --out "$tmp/stopped" \

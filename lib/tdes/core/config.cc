@@ -152,7 +152,7 @@ int IntAtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std
   return static_cast<int>(x);
 }
 
-// env-step counts, which pass int's range
+// env-step counts, which can exceed int's range
 std::int64_t Int64AtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
                           const std::string& note = "") {
   const std::int64_t x = ReadInt(ctx, n, path);

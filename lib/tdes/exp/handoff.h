@@ -4,8 +4,9 @@
 // as soon as any criterion fires: rolling success over the last `window` finished training
 // episodes >= success_rate (once the window is full; success_rate 0 = off), mean-action success
 // at the latest periodic evaluation >= eval_success_rate (0 = off), no new best rolling return for
-// plateau_iterations iterations (0 = off), or the next iteration would exceed the PPO share. With handoff disabled PPO runs until the next iteration would exceed the whole
-// budget (the PPO-only arm). Criteria are checked between iterations.
+// plateau_iterations iterations (0 = off), or the next iteration would exceed the PPO share.
+// With handoff disabled PPO runs until the next iteration would exceed the whole budget (the
+// PPO-only arm). Criteria are checked between iterations.
 #pragma once
 
 #include <cstdint>
