@@ -75,6 +75,9 @@ TEST(Config, EsRules) {
             std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {optimizer: rmsprop}\n").find("expected one of sgd, adam"),
             std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {learning_rate_schedule: cosine}\n").find("expected one of constant, sigma"),
+            std::string::npos);
+  EXPECT_EQ(ParseConfig("task: reach\nes: {learning_rate_schedule: sigma}\n", "t").es.learning_rate_schedule, "sigma");
   EXPECT_NE(ErrorOf("task: reach\nes: {beta: 0}\n").find("es.beta"), std::string::npos);
   for (const auto& m : kEsMethods) {
     EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;

@@ -57,6 +57,24 @@ TEST(Refiner, SigmaDecaysToTheFloor) {
   EXPECT_DOUBLE_EQ(r.sigma(), 0.02);
 }
 
+TEST(Refiner, LearningRateCanFollowSigma) {
+  AnalyticFitness f(Quadratic);
+  RefinerOptions o = QuadraticOptions();
+  o.learning_rate_follows_sigma = true;
+  Refiner r(o, Start(8), f);
+  for (int t = 0; t < 30; ++t) {
+    const GenerationResult g = r.Step();
+    EXPECT_DOUBLE_EQ(g.learning_rate, 0.02 * g.sigma / 0.1) << t;
+    // the step taken is that rate times the estimate (sgd, no weight decay)
+    EXPECT_NEAR(g.update_norm, g.learning_rate * g.gradient_norm, 1e-12 * g.update_norm) << t;
+  }
+  EXPECT_DOUBLE_EQ(r.Step().learning_rate, 0.02 * 0.02 / 0.1);  // at the floor
+
+  o.learning_rate_follows_sigma = false;
+  Refiner constant(o, Start(8), f);
+  for (int t = 0; t < 5; ++t) EXPECT_EQ(constant.Step().learning_rate, 0.02);
+}
+
 TEST(Refiner, StopsBeforeTheBudgetIsExceeded) {
   AnalyticFitness f(Quadratic, 10);
   RefinerOptions o = QuadraticOptions();

@@ -291,6 +291,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"sigma_decay", [&](const YAML::Node& v, const std::string& q) { e.sigma_decay = HalfOpenUnit(ctx, v, q); }},
                {"sigma_min", [&](const YAML::Node& v, const std::string& q) { e.sigma_min = Positive(ctx, v, q); sigma_min_node = v; }},
                {"learning_rate", [&](const YAML::Node& v, const std::string& q) { e.learning_rate = Positive(ctx, v, q); }},
+               {"learning_rate_schedule", [&](const YAML::Node& v, const std::string& q) { e.learning_rate_schedule = ReadChoice(ctx, v, q, {"constant", "sigma"}); }},
                {"optimizer", [&](const YAML::Node& v, const std::string& q) { e.optimizer = ReadChoice(ctx, v, q, {"sgd", "adam"}); }},
                {"weight_decay", [&](const YAML::Node& v, const std::string& q) { e.weight_decay = NonNegative(ctx, v, q); }},
                {"pairs", [&](const YAML::Node& v, const std::string& q) { e.pairs = IntAtLeast(ctx, v, q, 1, 1 << 20); }},
@@ -460,6 +461,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "sigma_decay", Num(e.sigma_decay));
   Line(o, 2, "sigma_min", Num(e.sigma_min));
   Line(o, 2, "learning_rate", Num(e.learning_rate));
+  Line(o, 2, "learning_rate_schedule", e.learning_rate_schedule);
   Line(o, 2, "optimizer", e.optimizer);
   Line(o, 2, "weight_decay", Num(e.weight_decay));
   Line(o, 2, "pairs", std::to_string(e.pairs));
@@ -526,6 +528,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"sigma_decay", e.sigma_decay},
         {"sigma_min", e.sigma_min},
         {"learning_rate", e.learning_rate},
+        {"learning_rate_schedule", e.learning_rate_schedule},
         {"optimizer", e.optimizer},
         {"weight_decay", e.weight_decay},
         {"pairs", e.pairs},

@@ -80,6 +80,10 @@ struct EsConfig {
   double sigma_decay = 0.99;
   double sigma_min = 1.0e-3;
   double learning_rate = 0.005;
+  // constant: every step uses learning_rate, so with rank scores the step grows as 1 / sigma_t;
+  // sigma: learning_rate x sigma_t / sigma, the paper's Algorithm 1 read literally (its eps has
+  // half-width sigma, so sigma cancels from the step) (docs/es.md)
+  std::string learning_rate_schedule = "constant";
   std::string optimizer = "sgd";  // sgd | adam
   double weight_decay = 0.0;
   int pairs = 32;

@@ -41,6 +41,8 @@ class EsOptimizer {
   void Step(std::span<double> theta, std::span<const double> g, std::span<double> update);
 
   const EsOptimizerOptions& options() const { return options_; }
+  // the rate of the next steps (the refiner's sigma-following schedule)
+  void set_learning_rate(double lr) { options_.learning_rate = lr; }
   const State& state() const { return state_; }
   // UsageError when the sizes do not match this optimizer
   void Restore(State state);

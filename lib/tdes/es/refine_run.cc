@@ -85,6 +85,7 @@ RefinerOptions RefinerOptionsFromConfig(const Config& cfg) {
   o.sigma_min = cfg.es.sigma_min;
   o.optimizer.kind = ParseEsOptimizer(cfg.es.optimizer);
   o.optimizer.learning_rate = cfg.es.learning_rate;
+  o.learning_rate_follows_sigma = cfg.es.learning_rate_schedule == "sigma";
   o.optimizer.weight_decay = cfg.es.weight_decay;
   o.threads = cfg.threads;
   ValidateRefinerOptions(o);

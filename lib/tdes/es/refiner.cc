@@ -60,6 +60,8 @@ GenerationResult Refiner::Step() {
   r.generation = generation_;
   r.sigma = sigma_;
   r.learning_rate = options_.optimizer.learning_rate;
+  if (options_.learning_rate_follows_sigma) r.learning_rate *= sigma_ / options_.sigma;
+  optimizer_.set_learning_rate(r.learning_rate);
 
   Population pop;
   pop.noise = &noise_;

@@ -4,7 +4,8 @@
 //   u_i = noise(seed, t, i) for pairs i < m; candidates 2i = theta + sigma u_i,
 //   2i+1 = theta - sigma u_i; fitnesses from the FitnessFunction (split over ranks by pairs);
 //   scores = centered ranks (or raw fitness); g = 1/(m sigma) sum_i (s_2i - s_2i+1) u_i;
-//   theta <- optimizer step; sigma <- max(decay * sigma, sigma_min).
+//   theta <- optimizer step (learning rate constant, or scaled by sigma_t / sigma_0);
+//   sigma <- max(decay * sigma, sigma_min).
 // Budget: every candidate evaluation reports its env steps; a generation starts only if the
 // fitness function's upper bound on its cost still fits in step_budget, so refinement never
 // spends more than its share.
@@ -33,6 +34,8 @@ struct RefinerOptions {
   double sigma_decay = 0.99;
   double sigma_min = 1e-3;
   EsOptimizerOptions optimizer;
+  // the step of generation t uses optimizer.learning_rate x sigma_t / sigma (es.learning_rate_schedule)
+  bool learning_rate_follows_sigma = false;
   bool centered_ranks = true;     // false: raw fitness (for analysis and tests)
   std::int64_t step_budget = -1;  // env steps refinement may spend; < 0 unlimited
   int threads = 0;                // 0 = all OpenMP threads
