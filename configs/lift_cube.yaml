@@ -62,8 +62,8 @@ es:
   sigma_min: 1.0e-3
   learning_rate: 6.25e-5   # Table 1: 0.005 x sigma 0.0125 (docs/es.md: the paper's g carries sigma)
   # x sigma_t / 0.0125: the paper's step, constant while sigma decays. At a constant rate the step
-  # grew 12x by the sigma floor, and on seed 1 Gaussian ES took the policy from 0.73 to 0.00 and
-  # TD-ES from 0.73 to 0.14-0.32 mean-action success (docs/results.md, session 7)
+  # grows 12.5x by the sigma floor: on seed 1, Gaussian ES and TD-ES took the handoff policy's
+  # 0.75 mean-action success to 0.00 (docs/es.md, docs/results.md)
   learning_rate_schedule: sigma
   optimizer: sgd
   pairs: 32
