@@ -49,20 +49,42 @@ Config Tiny() {
   return c;
 }
 
-TEST(RunRefinement, ResumeRefusesACheckpointOfAnotherInstructionSet) {
-  const fs::path pre = Fresh("pre"), es = Fresh("es");
+// the handoff checkpoint of Tiny()'s PPO run
+fs::path Pretrain(const std::string& name) {
   TrainOptions t;
   t.config = Tiny();
-  t.out = pre;
+  t.out = Fresh(name);
   t.log_every_seconds = 1e9;
   const TrainResult trained = RunTraining(t);
-  ASSERT_FALSE(trained.interrupted);
+  EXPECT_FALSE(trained.interrupted);
+  return trained.checkpoint;
+}
+
+// refinement options that stop after the first generation
+RefineOptions OneGeneration(const Config& c, const fs::path& from, const fs::path& out) {
   RefineOptions r;
-  r.config = Tiny();
-  r.from = trained.checkpoint;
-  r.out = es;
+  r.config = c;
+  r.from = from;
+  r.out = out;
   r.log_every_seconds = 1e9;
-  r.stop_requested = [] { return true; };  // stop after the first generation
+  r.stop_requested = [] { return true; };
+  return r;
+}
+
+TEST(RunRefinement, CheckpointHoldsTheScheduledLearningRate) {
+  Config c = Tiny();
+  c.es.learning_rate_schedule = "sigma";
+  const fs::path es = Fresh("es_sigma_rate");
+  ASSERT_TRUE(RunRefinement(OneGeneration(c, Pretrain("pre_sigma_rate"), es)).interrupted);
+  const Checkpoint ck = LoadCheckpoint(es / "checkpoints/latest.ckpt");
+  // one generation decayed sigma, and the rate the resumed run would step with follows it
+  EXPECT_DOUBLE_EQ(ck.schedule.sigma, c.es.sigma * c.es.sigma_decay);
+  EXPECT_DOUBLE_EQ(ck.schedule.learning_rate, c.es.learning_rate * c.es.sigma_decay);
+}
+
+TEST(RunRefinement, ResumeRefusesACheckpointOfAnotherInstructionSet) {
+  const fs::path es = Fresh("es");
+  RefineOptions r = OneGeneration(Tiny(), Pretrain("pre"), es);
   ASSERT_TRUE(RunRefinement(r).interrupted);
   const fs::path latest = es / "checkpoints/latest.ckpt";
   Checkpoint c = LoadCheckpoint(latest);

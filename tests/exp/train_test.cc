@@ -11,6 +11,9 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/env/registry.h"
+#include "tdes/eval/evaluate.h"
+#include "tdes/nn/policy.h"
 
 namespace tdes {
 namespace {
@@ -259,6 +262,18 @@ TEST(RunTraining, PeriodicEvaluationFeedsTheHandoffAndTheCheckpoint) {
   EXPECT_EQ(nlohmann::json::parse(s)["eval_success"].get<double>(), last_eval);
   const Checkpoint ck = LoadCheckpoint(out / "checkpoints/handoff.ckpt", "reach");
   EXPECT_EQ(ck.state["handoff"]["eval_success"].get<double>(), last_eval);
+
+  // the periodic evaluation validates on episodes of its own, not on the test episodes of
+  // `tdes-eval policy --seed <eval.seed>`, which would then score the selection's own episodes
+  const TaskEntry& task = FindTask("reach");
+  const Policy policy = PolicyFromCheckpoint(ck);
+  const EvalOptions validation = ValidationEvalOptions(c);
+  const double last_return = lines.back()["eval_return"].get<double>();
+  EXPECT_EQ(EvaluateMeanActions(task, LoadTaskModel(task), policy, validation).mean_return,
+            last_return);
+  EvalOptions test = validation;
+  test.stream = Stream::kEvalEnv;
+  EXPECT_NE(EvaluateMeanActions(task, LoadTaskModel(task), policy, test).mean_return, last_return);
 }
 
 TEST(HandoffTracker, SuccessWindowAndPlateau) {

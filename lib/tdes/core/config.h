@@ -98,7 +98,8 @@ struct EsConfig {
 
 struct EvalConfig {
   int episodes = 200;
-  std::uint64_t seed = 1000000;  // eval streams (Stream::kEvalEnv) never overlap training ones
+  // eval streams (test kEvalEnv, periodic kValidationEnv) never overlap training ones or each other
+  std::uint64_t seed = 1000000;
 };
 
 struct Config {

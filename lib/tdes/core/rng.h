@@ -22,6 +22,7 @@ enum class Stream : std::uint64_t {
   kEsNoise = 6,
   kEsActions = 7,
   kBootstrap = 8,
+  kValidationEnv = 9,  // the periodic evaluations of PPO and ES, disjoint from kEvalEnv's tests
 };
 
 // One step of SplitMix64: a strong 64-bit mixer, used for seeding and hashing.

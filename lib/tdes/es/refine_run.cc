@@ -62,7 +62,7 @@ CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Polic
                           std::span<const double> theta, const Config& cfg) {
   policy.parameters() =
       Eigen::Map<const Vector>(theta.data(), static_cast<Eigen::Index>(theta.size()));
-  const EvalResult r = EvaluateMeanActions(task, model, policy, RunEvalOptions(cfg));
+  const EvalResult r = EvaluateMeanActions(task, model, policy, ValidationEvalOptions(cfg));
   return {r.mean_return, r.success_rate, r.env_steps};
 }
 
@@ -207,7 +207,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
     c.optimizer.eps = oo.epsilon;
     c.optimizer.m = s.optimizer.m;
     c.optimizer.v = s.optimizer.v;
-    c.schedule.learning_rate = oo.learning_rate;
+    c.schedule.learning_rate = refiner.learning_rate();  // the rate the next generation steps with
     c.schedule.sigma = s.sigma;
     c.schedule.generation = s.generation;
     c.env_steps.ppo = parent.env_steps.ppo;

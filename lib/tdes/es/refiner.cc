@@ -59,8 +59,7 @@ GenerationResult Refiner::Step() {
   GenerationResult r;
   r.generation = generation_;
   r.sigma = sigma_;
-  r.learning_rate = options_.optimizer.learning_rate;
-  if (options_.learning_rate_follows_sigma) r.learning_rate *= sigma_ / options_.sigma;
+  r.learning_rate = learning_rate();
   optimizer_.set_learning_rate(r.learning_rate);
 
   Population pop;

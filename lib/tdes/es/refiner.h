@@ -111,6 +111,11 @@ class Refiner {
   const NoiseGenerator& noise() const { return noise_; }
   std::span<const double> theta() const { return theta_; }
   double sigma() const { return sigma_; }
+  // the step size of the next generation: the base rate, times sigma_t / sigma_0 when it follows sigma
+  double learning_rate() const {
+    const double base = options_.optimizer.learning_rate;
+    return options_.learning_rate_follows_sigma ? base * sigma_ / options_.sigma : base;
+  }
   std::int64_t generation() const { return generation_; }
   std::int64_t env_steps() const { return env_steps_; }
   // env steps one generation may cost at most

@@ -1,8 +1,10 @@
 // Episode evaluation: run exactly N episodes of a policy and summarize them (tdes-eval policy).
 //
 // Episodes are dealt to B = min(N, max_envs) envs; env i runs the episodes k with k % B == i,
-// one after another in its own stream StreamSeed(seed, kEvalEnv, i), so the result depends only
-// on (task, policy, N, seed, max_envs), never on the thread count.
+// one after another in its own stream StreamSeed(seed, stream, i), so the result depends only
+// on (task, policy, N, seed, stream, max_envs), never on the thread count. `tdes-eval policy` tests
+// on the kEvalEnv stream; the periodic evaluations during training and refinement, which a handoff
+// criterion may select on, validate on kValidationEnv, so a test never reuses their episodes.
 #pragma once
 
 #include <cstdint>
@@ -24,15 +26,21 @@ using BatchPolicy = std::function<void(VecEnv& envs, const RowMatrix& obs, RowMa
 struct EvalOptions {
   int episodes = 100;
   std::uint64_t seed = 1000000;
+  Stream stream = Stream::kEvalEnv;  // kValidationEnv for the periodic evaluations
   int threads = 0;
   int max_envs = 256;
   bool diagnose = false;  // summarize the task's MjEnv::Diagnose quantities over the episodes
 };
 
-// The evaluation a run config asks for (eval.episodes from eval.seed at the run's threads): the
-// periodic evaluations of PPO and ES and the final `tdes-eval policy` use the same episodes.
-inline EvalOptions RunEvalOptions(const Config& cfg) {
-  return {.episodes = cfg.eval.episodes, .seed = cfg.eval.seed, .threads = cfg.threads};
+// The periodic evaluation a run config asks for (PPO's ppo.eval_every, ES's es.eval_every):
+// eval.episodes from eval.seed on the validation stream, at the run's threads. The handoff on
+// eval success selects on these episodes, so `tdes-eval policy --seed <eval.seed>` (the test
+// stream) scores the selected policy on episodes the selection never saw.
+inline EvalOptions ValidationEvalOptions(const Config& cfg) {
+  return {.episodes = cfg.eval.episodes,
+          .seed = cfg.eval.seed,
+          .stream = Stream::kValidationEnv,
+          .threads = cfg.threads};
 }
 
 // One task diagnostic over the counted episodes: its mean and range over every step, and its mean

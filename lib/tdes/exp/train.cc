@@ -155,10 +155,10 @@ TrainResult RunTraining(const TrainOptions& o) {
     SaveCheckpoint(c, path);
   };
 
-  // periodic mean-action evaluation on the eval seeds: reported in metrics.jsonl, never counted
+  // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
-  const EvalOptions eval_options = RunEvalOptions(cfg);
+  const EvalOptions eval_options = ValidationEvalOptions(cfg);
 
   std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
