@@ -2,11 +2,17 @@
 """Env steps and wall time at which PPO runs first reach given success levels (docs/results.md).
 
   scripts/milestones.py RUN_DIR... [--levels 0.25,0.5,0.75] [--key eval_success|rolling_success]
+  scripts/milestones.py RUN_DIR... --time-split
 
 Reads each run's metrics.jsonl (tdes-train) and prints one Markdown row per run: the first
 iteration whose success (by default the mean-action eval_success when the run logged it, else the
 rolling training success) is at or above each level, as env steps and wall-clock minutes, plus the
 last value, the run's total env steps and wall time. "-" means the level was never reached.
+
+--time-split prints instead where each run's wall time went: physics (mj_step and the task code in
+VecEnv::Step), policy inference, the rest of the rollout, the PPO update, the periodic evaluations
+and everything else (checkpoints, logging, start-up), with the env steps per second of the
+physics alone, which is what the rollout's physics rate was with that run's actions and contacts.
 """
 import argparse
 import json
@@ -14,10 +20,15 @@ import sys
 from pathlib import Path
 
 
-def milestones(run, levels, key):
+def metrics(run):
     lines = [json.loads(l) for l in open(Path(run) / "metrics.jsonl") if l.strip()]
     if not lines:
         sys.exit(f"milestones: {run}/metrics.jsonl has no lines")
+    return lines
+
+
+def milestones(run, levels, key):
+    lines = metrics(run)
     if key is None:
         key = "eval_success" if any("eval_success" in l for l in lines) else "rolling_success"
     points = [(l["env_steps"], l["wall_seconds"], l[key]) for l in lines if l.get(key) is not None]
@@ -29,12 +40,32 @@ def milestones(run, levels, key):
     return key, cells, last, lines[-1]["env_steps"], lines[-1]["wall_seconds"]
 
 
+def time_split(run):
+    lines = metrics(run)
+    total = lambda k: sum(l.get(k) or 0.0 for l in lines)
+    wall = lines[-1]["wall_seconds"]
+    physics, inference, collect = total("physics_seconds"), total("inference_seconds"), total("collect_seconds")
+    update, evaluation = total("update_seconds"), total("eval_seconds")
+    parts = [physics, inference, collect - physics - inference, update, evaluation]
+    parts.append(wall - collect - update - evaluation)
+    return parts, wall, lines[-1]["env_steps"]
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="+", help="tdes-train run folders")
     p.add_argument("--levels", default="0.25,0.5,0.75", help="comma-separated success levels")
     p.add_argument("--key", help="metrics field to threshold (default: eval_success if logged)")
+    p.add_argument("--time-split", action="store_true", help="where the wall time went, per run")
     a = p.parse_args()
+    if a.time_split:
+        print("| run | wall | physics | inference | rest of rollout | update | evaluations | other | physics env steps/s |")
+        print("|---" * 9 + "|")
+        for run in a.runs:
+            parts, wall, steps = time_split(run)
+            cells = " | ".join(f"{x / wall:.1%}" for x in parts)
+            print(f"| {run} | {wall / 60:.1f} min | {cells} | {steps / parts[0]:,.0f} |")
+        return
     levels = [float(x) for x in a.levels.split(",")]
     print("| run | measure | " + " | ".join(f"{l:.0%}" for l in levels) + " | last | env steps | wall |")
     print("|---" * (len(levels) + 5) + "|")
