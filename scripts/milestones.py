@@ -71,7 +71,7 @@ def main():
     print("|---" * (len(levels) + 5) + "|")
     for run in a.runs:
         key, cells, last, steps, wall = milestones(run, levels, a.key)
-        print(f"| {Path(run).name} | {key} | " + " | ".join(cells) +
+        print(f"| {run} | {key} | " + " | ".join(cells) +
               f" | {last:.2f} | {steps / 1e6:.2f}M | {wall / 60:.1f} min |")
 
 
