@@ -7,8 +7,8 @@
 // or scripted actions), with mjcb_time set so that mj_step fills mjData::timer, and prints each
 // stage's share of mj_step and the mean contacts, constraint rows and solver iterations per
 // mj_step. env_benchmark's physics limit holds the arm still; this is the limit with the contacts
-// a grasping policy makes (docs/benchmarks.md). The timer calls themselves cost about 30 clock
-// reads per mj_step. --integrator=euler|rk4|implicit replaces the scene's integrator (a what-if:
+// a grasping policy makes (docs/benchmarks.md). The timers add two clock reads per timed stage
+// to every mj_step. --integrator=euler|rk4|implicit replaces the scene's integrator (a what-if:
 // the tasks are tuned and tested under their own), and the unstable resets are counted.
 #include <mujoco/mujoco.h>
 
