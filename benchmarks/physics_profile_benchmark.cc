@@ -10,8 +10,14 @@
 // a grasping policy makes (docs/benchmarks.md). The timers add two clock reads per timed stage
 // to every mj_step. --integrator=euler|rk4|implicit replaces the scene's integrator (a what-if:
 // the tasks are tuned and tested under their own), and the unstable resets are counted.
+// --integrator=euler-joint-damping is Euler with each servo's velocity gain moved onto its joints'
+// damping, which Euler integrates implicitly, after the controllers have read the gains; the
+// servos' torque clamp then no longer includes their damping torque, so the arm's top speed falls.
+// The success of the finished episodes and the arm's top joint speed (as a fraction of the FCI
+// limits) show whether a what-if still does the task.
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +28,7 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/env/panda.h"
 #include "tdes/env/registry.h"
 #include "tdes/env/vec_env.h"
 #include "tdes/eval/evaluate.h"
@@ -55,6 +62,36 @@ struct StageTotals {
     samples += 1;
   }
 };
+
+// Moves each affine servo's velocity gain kv onto the damping of the joints it drives: on a joint,
+// kv gear^2; on a fixed tendon of coefficients c, kv c_i sum(c) on joint i, which is the tendon's
+// damping force when its joints move together (the fingers' equality couples them).
+void MoveServoDampingToJoints(mjModel* m) {
+  for (int a = 0; a < m->nu; ++a) {
+    mjtNum& bias_kv = m->actuator_biasprm[a * mjNBIAS + 2];
+    if (m->actuator_biastype[a] != mjBIAS_AFFINE || !(bias_kv < 0.0)) continue;
+    const mjtNum kv = -bias_kv;
+    const int id = m->actuator_trnid[2 * a];
+    if (m->actuator_trntype[a] == mjTRN_JOINT) {
+      const mjtNum gear = m->actuator_gear[a * 6];
+      m->dof_damping[m->jnt_dofadr[id]] += kv * gear * gear;
+    } else if (m->actuator_trntype[a] == mjTRN_TENDON) {
+      const int first = m->tendon_adr[id], n = m->tendon_num[id];
+      mjtNum sum = 0.0;
+      for (int w = first; w < first + n; ++w) sum += m->wrap_prm[w];
+      for (int w = first; w < first + n; ++w) {
+        if (m->wrap_type[w] != mjWRAP_JOINT) {
+          throw tdes::UsageError("euler-joint-damping: actuator " + std::to_string(a) +
+                                 " drives a spatial tendon; only fixed joint tendons move over");
+        }
+        m->dof_damping[m->jnt_dofadr[m->wrap_objid[w]]] += kv * m->wrap_prm[w] * sum;
+      }
+    } else {
+      continue;
+    }
+    bias_kv = 0.0;
+  }
+}
 
 std::string Flag(int argc, char** argv, const char* name, const std::string& fallback) {
   const std::string prefix = std::string("--") + name + "=";
@@ -101,32 +138,48 @@ int Run(int argc, char** argv) {
   const tdes::TaskEntry& task = tdes::FindTask(task_name);
   // a private copy of the scene when its integrator is replaced
   tdes::SharedModel model = tdes::LoadTaskModel(task);
+  mjModel* copy = nullptr;
+  const bool joint_damping = integrator == "euler-joint-damping";
   if (!integrator.empty()) {
-    const int kind = integrator == "euler" ? mjINT_EULER
-                     : integrator == "rk4" ? mjINT_RK4
-                     : integrator == "implicit" ? mjINT_IMPLICIT : -1;
+    const int kind = integrator == "euler" || joint_damping ? mjINT_EULER
+                     : integrator == "rk4"                  ? mjINT_RK4
+                     : integrator == "implicit"             ? mjINT_IMPLICIT
+                                                            : -1;
     if (kind < 0) {
-      std::fprintf(stderr, "physics_profile_benchmark: --integrator must be euler, rk4 or implicit\n");
+      std::fprintf(
+          stderr,
+          "physics_profile_benchmark: --integrator must be euler, euler-joint-damping, rk4 "
+          "or implicit\n");
       return 2;
     }
-    mjModel* copy = mj_copyModel(nullptr, model.get());
+    copy = mj_copyModel(nullptr, model.get());
     copy->opt.integrator = kind;
     model = tdes::SharedModel(copy, mj_deleteModel);
   }
   tdes::VecEnv vec(task, model, envs, seed, tdes::Stream::kEvalEnv, 1);
+  if (joint_damping) MoveServoDampingToJoints(copy);
+  const tdes::PandaIds ids(model.get());
   std::vector<StageTotals> totals(envs);
-  vec.set_step_hook([&](int i, const tdes::MjEnv& env) { totals[i].Add(*env.data()); });
+  std::vector<double> top_speed(envs, 0.0);
+  vec.set_step_hook([&](int i, const tdes::MjEnv& env) {
+    totals[i].Add(*env.data());
+    top_speed[i] = std::max(top_speed[i], tdes::MaxArmSpeedRatio(ids, env.data()));
+  });
   mjcb_time = Seconds;
   vec.Reset();
   tdes::RowMatrix actions(envs, vec.action_dim());
   double step_seconds = 0.0;
-  std::int64_t unstable = 0;
+  std::int64_t unstable = 0, finished = 0, successes = 0;
   for (int t = 0; t < steps; ++t) {
     policy(vec, vec.observations(), actions);
     const mjtNum start = Seconds();
     vec.Step(actions);
     step_seconds += Seconds() - start;
-    for (const tdes::EpisodeRecord& ep : vec.finished_episodes()) unstable += ep.unstable;
+    for (const tdes::EpisodeRecord& ep : vec.finished_episodes()) {
+      unstable += ep.unstable;
+      finished += 1;
+      successes += ep.success;
+    }
   }
   mjcb_time = nullptr;
 
@@ -143,24 +196,23 @@ int Run(int argc, char** argv) {
   const char* integrators[] = {"euler", "rk4", "implicit"};  // mjtIntegrator's order in 2.2
   std::printf("%s, %s actions, %d envs x %d steps, 1 thread, integrator %s, %lld unstable resets\n",
               task_name.c_str(), checkpoint.empty() ? policy_name.c_str() : checkpoint.c_str(),
-              envs, steps, integrators[model->opt.integrator], static_cast<long long>(unstable));
+              envs, steps,
+              joint_damping ? "euler-joint-damping" : integrators[model->opt.integrator],
+              static_cast<long long>(unstable));
   std::printf("VecEnv::Step: %.0f env steps/s; mj_step is %.1f%% of it (%.0f env steps/s)\n",
               env_steps / step_seconds, 100.0 * mj_step / step_seconds, env_steps / mj_step);
   const struct {
     int timer;
     const char* name;
-  } stages[] = {{mjTIMER_POSITION, "position"},
-                {mjTIMER_POS_KINEMATICS, "  kinematics"},
-                {mjTIMER_POS_INERTIA, "  inertia"},
-                {mjTIMER_POS_COLLISION, "  collision"},
-                {mjTIMER_POS_MAKE, "  make constraints"},
-                {mjTIMER_POS_PROJECT, "  project constraints"},
-                {mjTIMER_VELOCITY, "velocity"},
-                {mjTIMER_ACTUATION, "actuation"},
-                {mjTIMER_ACCELERATION, "acceleration"},
-                {mjTIMER_CONSTRAINT, "constraint solver"}};
+  } stages[] = {
+      {mjTIMER_POSITION, "position"},           {mjTIMER_POS_KINEMATICS, "  kinematics"},
+      {mjTIMER_POS_INERTIA, "  inertia"},       {mjTIMER_POS_COLLISION, "  collision"},
+      {mjTIMER_POS_MAKE, "  make constraints"}, {mjTIMER_POS_PROJECT, "  project constraints"},
+      {mjTIMER_VELOCITY, "velocity"},           {mjTIMER_ACTUATION, "actuation"},
+      {mjTIMER_ACCELERATION, "acceleration"},   {mjTIMER_CONSTRAINT, "constraint solver"}};
   const auto share = [&](double seconds) { return 100.0 * seconds / mj_step; };
-  for (const auto& s : stages) std::printf("  %-28s %5.1f%%\n", s.name, share(all.seconds[s.timer]));
+  for (const auto& s : stages)
+    std::printf("  %-28s %5.1f%%\n", s.name, share(all.seconds[s.timer]));
   double stages_total = 0.0;
   for (int k : {mjTIMER_POSITION, mjTIMER_VELOCITY, mjTIMER_ACTUATION, mjTIMER_ACCELERATION,
                 mjTIMER_CONSTRAINT}) {
@@ -169,9 +221,15 @@ int Run(int argc, char** argv) {
   // mj_step's untimed parts: the integrator (mj_implicit's velocity derivatives and factorization
   // under integrator="implicit"), sensors, energy and the state checks
   std::printf("  %-28s %5.1f%%\n", "integrator, sensors, checks", share(mj_step - stages_total));
-  std::printf("per mj_step (last substep of each env step): %.1f contacts, %.1f constraint rows, "
-              "%.1f solver iterations\n",
-              all.contacts / all.samples, all.rows / all.samples, all.iterations / all.samples);
+  std::printf(
+      "per mj_step (last substep of each env step): %.1f contacts, %.1f constraint rows, "
+      "%.1f solver iterations\n",
+      all.contacts / all.samples, all.rows / all.samples, all.iterations / all.samples);
+  std::printf(
+      "%lld finished episodes, success at the final step %.3f; arm's top joint speed %.2f of "
+      "the FCI limit (sampled once per env step)\n",
+      static_cast<long long>(finished), finished ? double(successes) / finished : 0.0,
+      *std::max_element(top_speed.begin(), top_speed.end()));
   return 0;
 }
 
