@@ -7,6 +7,9 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "eval_cli_test: $*" >&2; exit 1; }
 
+# --version needs no subcommand and names what the numbers depend on
+[[ $("$EVAL" --version) == "tdes-eval "*" (MuJoCo 2.2.2, built for x86_64"*")" ]] || fail "--version: $("$EVAL" --version)"
+
 "$EVAL" tasks > "$tmp/tasks.txt"
 "$EVAL" tasks --json > "$tmp/tasks.json"
 /usr/bin/python3 - "$tmp/tasks.json" <<'PY' || fail "tasks --json"

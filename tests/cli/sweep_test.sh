@@ -72,11 +72,17 @@ for m in gaussian tdes gaussian_matched; do
   grep -q "seed0/pretrain/checkpoints/handoff.ckpt" "$tmp/study/reach/seed0/$m/summary.json" ||
     fail "$m did not start from the seed-0 handoff checkpoint"
 done
+# the binaries that ran are on record
+version=$("$build/tdes-train" --version)
+[[ $version == "tdes-train "*"(MuJoCo 2.2.2, built for "*")" ]] || fail "unexpected --version: $version"
+[[ $(grep -cF "  $version  --build $build  sweep --tasks reach" "$tmp/study/builds.log") -eq 1 ]] ||
+  fail "builds.log does not name the binaries: $(cat "$tmp/study/builds.log")"
 # resumable: a second run finds everything done and reruns nothing
 before=$(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json")
 "$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
   --build "$build" -j 2 --threads 1 > "$tmp/second.log" 2>&1 || fail "second sweep failed"
 [[ $(stat -c %Y "$tmp/study/reach/seed0/tdes/summary.json") == "$before" ]] || fail "finished run was redone"
+[[ $(wc -l < "$tmp/study/builds.log") -eq 2 ]] || fail "builds.log should hold one line per sweep"
 # other test episodes: only the evaluations are redone
 "$src/scripts/sweep" --tasks reach --seeds 0-1 --configs "$tmp/configs" --out "$tmp/study" \
   --build "$build" -j 2 --threads 1 --eval-seed 7 > "$tmp/third.log" 2>&1 || fail "re-evaluating sweep failed"

@@ -1,5 +1,6 @@
 #include "tdes/core/app.h"
 
+#include <mujoco/mujoco.h>
 #include <spdlog/spdlog.h>
 #include <time.h>
 
@@ -8,7 +9,9 @@
 #include <cstdio>
 #include <exception>
 
+#include "tdes/core/build_isa.h"
 #include "tdes/core/error.h"
+#include "tdes/core/source_revision.h"
 
 namespace tdes {
 namespace {
@@ -44,7 +47,14 @@ void PrintError(const CLI::App& app, const std::string& message) {
 
 }  // namespace
 
+std::string VersionText(const std::string& app_name) {
+  return app_name + " " + SourceRevision() + " (MuJoCo " + mj_versionString() + ", built for " +
+         BuildIsa() + ")";
+}
+
 int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  app.set_version_flag("--version", VersionText(app.get_name()),
+                       "print the source revision, MuJoCo version and instruction set, then exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

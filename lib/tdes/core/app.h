@@ -15,7 +15,11 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitRuntime = 1;
 inline constexpr int kExitUsage = 2;
 
-// Parses argv with app and runs body, mapping CLI11 errors and UsageError to 2, every other
+// "<app> <source revision> (MuJoCo <version>, built for <instruction set>)": what a run's numbers
+// depend on beyond its config and seed (a study's binaries, docs/results.md)
+std::string VersionText(const std::string& app_name);
+
+// Adds --version (VersionText), parses argv with app and runs body, mapping CLI11 errors and UsageError to 2, every other
 // exception to 1, each as one "<app>: error: ..." line on stderr.
 int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
