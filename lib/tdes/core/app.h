@@ -19,8 +19,8 @@ inline constexpr int kExitUsage = 2;
 // depend on beyond its config and seed (a study's binaries, docs/results.md)
 std::string VersionText(const std::string& app_name);
 
-// Adds --version (VersionText), parses argv with app and runs body, mapping CLI11 errors and UsageError to 2, every other
-// exception to 1, each as one "<app>: error: ..." line on stderr.
+// Adds --version (VersionText), parses argv with app and runs body, mapping CLI11 errors and
+// UsageError to 2, every other exception to 1, each as one "<app>: error: ..." line on stderr.
 int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
 // Installs SIGINT / SIGTERM handlers that only request a graceful stop (the run finishes its
