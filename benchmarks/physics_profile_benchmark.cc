@@ -211,8 +211,9 @@ int Run(int argc, char** argv) {
       {mjTIMER_VELOCITY, "velocity"},           {mjTIMER_ACTUATION, "actuation"},
       {mjTIMER_ACCELERATION, "acceleration"},   {mjTIMER_CONSTRAINT, "constraint solver"}};
   const auto share = [&](double seconds) { return 100.0 * seconds / mj_step; };
-  for (const auto& s : stages)
+  for (const auto& s : stages) {
     std::printf("  %-28s %5.1f%%\n", s.name, share(all.seconds[s.timer]));
+  }
   double stages_total = 0.0;
   for (int k : {mjTIMER_POSITION, mjTIMER_VELOCITY, mjTIMER_ACTUATION, mjTIMER_ACCELERATION,
                 mjTIMER_CONSTRAINT}) {
