@@ -94,6 +94,14 @@ out = Path(sys.argv[1])
 assert {r["eval_seed"] for r in csv.DictReader(open(out / "results.csv"))} == {"7"}
 assert json.load(open(out / "reach/seed1/pretrain/handoff-eval.json"))["seed"] == 7
 PY
+# seed first: on one worker, seed 0's arms run before seed 1's pretraining (a sweep stopped early
+# leaves whole seeds); first-in first-out would pretrain every seed first
+"$src/scripts/sweep" --tasks reach --seeds 0-1 --methods gaussian --configs "$tmp/configs" \
+  --out "$tmp/ordered" --build "$build" -j 1 --threads 1 > "$tmp/ordered.log" 2>&1 ||
+  { cat "$tmp/ordered.log"; fail "one-worker sweep failed"; }
+order=$(grep -oE "reach seed [01] (pretrain|gaussian)" "$tmp/ordered.log" | tr '\n' ,)
+[[ $order == "reach seed 0 pretrain,reach seed 0 gaussian,reach seed 1 pretrain,reach seed 1 gaussian," ]] ||
+  fail "runs not in seed order: $order"
 # interrupted: SIGTERM to the sweep reaches the running app once (it checkpoints and exits 143),
 # no further run starts, and the sweep exits 143. A large budget keeps the first run going.
 "$src/scripts/sweep" --tasks reach --seeds 0-2 --configs "$tmp/configs" --out "$tmp/stopped" \
