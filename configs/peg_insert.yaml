@@ -41,6 +41,7 @@ es:
   sigma_decay: 0.99
   sigma_min: 1.0e-3
   learning_rate: 3.0e-4    # Table 1: 0.01 x sigma 0.03 (docs/es.md: the paper's g carries sigma)
+  learning_rate_schedule: sigma   # x sigma_t / 0.03, the paper's step size; what the peg study ran
   optimizer: sgd
   pairs: 32
   episodes_per_candidate: 1
