@@ -30,11 +30,11 @@ int RunTasks(bool json) {
     std::cout << list.dump(2) << "\n";
     return 0;
   }
-  std::printf("%-12s %4s %4s %9s %4s %9s %6s  %s\n", "task", "obs", "act", "physics", "dec",
+  std::printf("%-13s %4s %4s %9s %4s %9s %6s  %s\n", "task", "obs", "act", "physics", "dec",
               "control", "steps", "description");
   for (const auto& t : tdes::Tasks()) {
     const auto& s = t.spec;
-    std::printf("%-12s %4d %4d %9.5f %4d %9.5f %6d  %s\n", s.name.c_str(), s.obs_dim,
+    std::printf("%-13s %4d %4d %9.5f %4d %9.5f %6d  %s\n", s.name.c_str(), s.obs_dim,
                 s.action_dim, s.physics_dt, s.decimation, s.control_dt(), s.episode_steps,
                 s.description.c_str());
   }

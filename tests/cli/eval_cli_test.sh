@@ -17,6 +17,7 @@ import json, sys
 tasks = {t["name"]: t for t in json.load(open(sys.argv[1]))}
 assert {"reach", "lift_cube", "open_drawer", "peg_insert"} <= set(tasks), tasks.keys()
 assert (tasks["lift_cube"]["obs_dim"], tasks["open_drawer"]["obs_dim"], tasks["peg_insert"]["obs_dim"]) == (36, 31, 19)
+assert tasks["lift_cube_rel"]["obs_dim"] == 39
 for t in tasks.values():
     for key in ("physics_dt", "decimation", "control_dt", "episode_steps", "action_dim"):
         assert key in t, key

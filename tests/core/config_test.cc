@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "tdes/core/error.h"
+#include "tdes/env/registry.h"
 
 namespace tdes {
 namespace {
@@ -37,13 +38,19 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  learning_rat: 1\n"),
             "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
             "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_start, "
-            "entropy_decay_steps, value_coef, epochs, "
+            "entropy_decay_steps, entropy_coef_final, value_coef, epochs, "
             "minibatches, max_grad_norm, init_std, normalize_observations, obs_clip, actor, critic, "
             "checkpoint_every, eval_every)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
             "test.yaml:3:24: ppo.entropy_decay_steps: expected an integer >= 0 (0 = constant), got -5");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_coef_final: -2\n"),
+            "test.yaml:3:23: ppo.entropy_coef_final: expected a number in [-1, 1], got -2");
+  // a final value without the decay that reaches it would silently do nothing
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_coef_final: -0.01\n"),
+            "test.yaml:3:23: ppo.entropy_coef_final: expected 0 unless ppo.entropy_decay_steps > 0 "
+            "(the decay ends at it), got -0.01");
   EXPECT_EQ(ErrorOf("task: reach\nbudget:\n  total_env_steps: 0\n"),
             "test.yaml:3:20: budget.total_env_steps: expected an integer >= 1, got 0");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_start: -1\n"),
@@ -152,11 +159,11 @@ TEST(Config, EsCheckpointEveryIsValidatedAndRoundTrips) {
 }
 
 TEST(Config, ShippedConfigsLoad) {
-  // every task has a study config and a smoke config, and each of them validates
+  // every registered task has a study config and a smoke config, and each of them validates
   const std::filesystem::path dir = std::filesystem::path(TDES_SOURCE_DIR) / "configs";
   for (const auto& sub : {dir, dir / "smoke"}) {
-    for (const char* task : {"reach", "lift_cube", "open_drawer", "peg_insert"}) {
-      const std::filesystem::path path = sub / (std::string(task) + ".yaml");
+    for (const std::string& task : TaskNames()) {
+      const std::filesystem::path path = sub / (task + ".yaml");
       ASSERT_TRUE(std::filesystem::exists(path)) << path;
       EXPECT_EQ(LoadConfig(path).task, task) << path;
     }

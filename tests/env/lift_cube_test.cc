@@ -230,5 +230,34 @@ TEST(LiftCube, ZeroPolicyFails) {
   EXPECT_EQ(r.unstable_resets, 0);
 }
 
+// lift_cube_rel is lift_cube with the target minus the cube position appended: the same resets,
+// physics, rewards and successes under the same actions (the expert's, which lift the cube, so
+// that the offset changes)
+TEST(LiftCubeRel, IsLiftCubeObservingTheGoalOffset) {
+  VecEnv plain("lift_cube", 4, /*seed=*/9, Stream::kEnv, /*threads=*/1);
+  VecEnv rel("lift_cube_rel", 4, /*seed=*/9, Stream::kEnv, /*threads=*/1);
+  ASSERT_EQ(rel.obs_dim(), 39);
+  plain.Reset();
+  rel.Reset();
+  RowMatrix actions(plain.num_envs(), plain.action_dim());
+  double offset_change = 0.0;
+  for (int t = 0; t < 200; ++t) {
+    for (int i = 0; i < plain.num_envs(); ++i) {
+      const auto a = plain.observations().row(i);
+      const auto b = rel.observations().row(i);
+      ASSERT_EQ(b.head(36), a) << "step " << t << ", env " << i;
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(b[36 + k], a[21 + k] - a[18 + k]);
+    }
+    // the cube's rise above its resting height: the offset's z changes by as much
+    offset_change = std::max(offset_change, rel.observations().col(20).maxCoeff() - 0.02);
+    plain.ScriptedActions(actions);
+    plain.Step(actions);
+    rel.Step(actions);
+    ASSERT_EQ(rel.rewards(), plain.rewards()) << "step " << t;
+    ASSERT_EQ(rel.success(), plain.success()) << "step " << t;
+  }
+  EXPECT_GT(offset_change, 0.05) << "the expert should have lifted the cube by now";
+}
+
 }  // namespace
 }  // namespace tdes

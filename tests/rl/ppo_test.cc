@@ -125,6 +125,30 @@ TEST(PpoTrainer, EntropyCoefficientHoldsThenDecaysLinearlyToZero) {
   EXPECT_EQ(constant.Iterate().entropy_coef, 0.004);
 }
 
+// ppo.entropy_coef_final: the same decay ends at a chosen value, here a negative one (an entropy
+// penalty that pulls the action std down), and holds it
+TEST(PpoTrainer, EntropyCoefficientDecaysToItsFinalValue) {
+  Config c = SmallReach();
+  c.ppo.entropy_coef = 0.004;
+  c.ppo.entropy_coef_final = -0.002;
+  c.ppo.entropy_decay_start = 2 * 8 * 24;
+  c.ppo.entropy_decay_steps = 4 * 8 * 24;
+  PpoTrainer t(c, 2, 0);
+  for (const double expected : {0.004, 0.004, 0.0025, 0.001, -0.0005, -0.002, -0.002}) {
+    const PpoIterationStats s = t.Iterate();
+    EXPECT_NEAR(s.entropy_coef, expected, 1e-15) << "iteration " << s.iteration;
+  }
+  // the penalty does what it is for: the same run ends with a smaller action std under it
+  auto final_std = [&](double final_coef) {
+    c.ppo.entropy_coef_final = final_coef;
+    PpoTrainer run(c, 2, 0);
+    double std = 0.0;
+    for (int i = 0; i < 8; ++i) std = run.Iterate().action_std;
+    return std;
+  };
+  EXPECT_LT(final_std(-0.05), final_std(0.0));
+}
+
 // a short seeded run on reach improves the mean episode return (deterministic: same binary,
 // same numbers; measured -0.171 -> -0.121 over 32k env steps, seed 3)
 TEST(PpoTrainer, ImprovesReachReturnInAShortRun) {

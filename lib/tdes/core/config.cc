@@ -200,7 +200,7 @@ void ReadNet(const Ctx& ctx, const YAML::Node& node, const std::string& path, Ne
 Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   Config c;
   YAML::Node task_node;
-  YAML::Node minibatch_node, sigma_min_node;
+  YAML::Node minibatch_node, sigma_min_node, entropy_final_node;
   Section(
       ctx, root, "",
       {{"task",
@@ -267,6 +267,13 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                 [&](const YAML::Node& v, const std::string& q) {
                   o.entropy_decay_steps = Int64AtLeast(ctx, v, q, 0, " (0 = constant)");
                 }},
+               {"entropy_coef_final",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.entropy_coef_final = ReadDouble(ctx, v, q);
+                  Require(ctx, v, q, o.entropy_coef_final >= -1.0 && o.entropy_coef_final <= 1.0,
+                          "a number in [-1, 1]", Num(o.entropy_coef_final));
+                  entropy_final_node = v;
+                }},
                {"value_coef", [&](const YAML::Node& v, const std::string& q) { o.value_coef = NonNegative(ctx, v, q); }},
                {"epochs", [&](const YAML::Node& v, const std::string& q) { o.epochs = IntAtLeast(ctx, v, q, 1, 1000); }},
                {"minibatches", [&](const YAML::Node& v, const std::string& q) { o.minibatches = IntAtLeast(ctx, v, q, 1); minibatch_node = v; }},
@@ -320,6 +327,11 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
     ctx.Fail(minibatch_node ? minibatch_node : root, "ppo.minibatches",
              "expected at most env.num_envs x ppo.steps_per_env = " + std::to_string(batch) +
                  ", got " + std::to_string(c.ppo.minibatches));
+  }
+  if (c.ppo.entropy_coef_final != 0.0 && c.ppo.entropy_decay_steps == 0) {
+    ctx.Fail(entropy_final_node, "ppo.entropy_coef_final",
+             "expected 0 unless ppo.entropy_decay_steps > 0 (the decay ends at it), got " +
+                 Num(c.ppo.entropy_coef_final));
   }
   if (c.es.sigma_min > c.es.sigma) {
     ctx.Fail(sigma_min_node ? sigma_min_node : root, "es.sigma_min",
@@ -441,6 +453,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "entropy_coef", Num(p.entropy_coef));
   Line(o, 2, "entropy_decay_start", std::to_string(p.entropy_decay_start));
   Line(o, 2, "entropy_decay_steps", std::to_string(p.entropy_decay_steps));
+  Line(o, 2, "entropy_coef_final", Num(p.entropy_coef_final));
   Line(o, 2, "value_coef", Num(p.value_coef));
   Line(o, 2, "epochs", std::to_string(p.epochs));
   Line(o, 2, "minibatches", std::to_string(p.minibatches));
@@ -509,6 +522,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"entropy_coef", p.entropy_coef},
         {"entropy_decay_start", p.entropy_decay_start},
         {"entropy_decay_steps", p.entropy_decay_steps},
+        {"entropy_coef_final", p.entropy_coef_final},
         {"value_coef", p.value_coef},
         {"epochs", p.epochs},
         {"minibatches", p.minibatches},

@@ -54,10 +54,12 @@ struct PpoConfig {
   bool value_clip = true;
   double entropy_coef = 0.006;
   // > 0: the entropy coefficient stays at entropy_coef for the first entropy_decay_start PPO env
-  // steps, then falls linearly to 0 over entropy_decay_steps more (exploration early, precision
-  // late); 0 = constant
+  // steps, then moves linearly to entropy_coef_final over entropy_decay_steps more (exploration
+  // early, precision late); 0 = constant. A negative final value penalizes entropy: it pulls the
+  // action std down, so that the sampled policy PPO trains comes close to the mean policy
   std::int64_t entropy_decay_start = 0;
   std::int64_t entropy_decay_steps = 0;
+  double entropy_coef_final = 0.0;
   double value_coef = 1.0;
   int epochs = 5;
   int minibatches = 4;

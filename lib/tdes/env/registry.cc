@@ -12,6 +12,7 @@ const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
       {ReachSpec(), MakeReach},
       {LiftCubeSpec(), MakeLiftCube},
+      {LiftCubeRelSpec(), MakeLiftCubeRel},
       {OpenDrawerSpec(), MakeOpenDrawer},
       {PegInsertSpec(), MakePegInsert},
   };

@@ -223,7 +223,8 @@ double PpoTrainer::EntropyCoef() const {
   if (ppo_.entropy_decay_steps <= 0) return ppo_.entropy_coef;
   const double progress = static_cast<double>(env_steps_ - ppo_.entropy_decay_start) /
                           static_cast<double>(ppo_.entropy_decay_steps);
-  return ppo_.entropy_coef * std::clamp(1.0 - progress, 0.0, 1.0);
+  const double remaining = std::clamp(1.0 - progress, 0.0, 1.0);
+  return ppo_.entropy_coef_final + (ppo_.entropy_coef - ppo_.entropy_coef_final) * remaining;
 }
 
 void PpoTrainer::Update(PpoIterationStats& stats) {

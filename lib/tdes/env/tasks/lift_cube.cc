@@ -17,6 +17,10 @@
 // on an open hand (docs/tasks.md).
 // Termination: the cube falls below z = -0.05 (off the table). Success: the cube within 4 cm of
 // the target at the final step.
+// lift_cube_rel is the same task with one observation term more, the target minus the cube
+// position: Isaac Lab's observation has both positions but not their difference, and PPO took
+// most of its env steps to learn to carry the cube towards the target rather than to one place
+// that suits all targets (docs/results.md).
 #include "tdes/env/tasks/lift_cube.h"
 
 #include <algorithm>
@@ -65,8 +69,9 @@ enum class Phase { kApproach, kDescend, kClose, kCarry };
 
 class LiftCube final : public MjEnv {
  public:
-  explicit LiftCube(SharedModel model)
-      : MjEnv(std::move(model), LiftCubeSpec()),
+  LiftCube(SharedModel model, bool observe_goal_offset)
+      : MjEnv(std::move(model), observe_goal_offset ? LiftCubeRelSpec() : LiftCubeSpec()),
+        observe_goal_offset_(observe_goal_offset),
         ids_(this->model()),
         control_(ids_, kActionScale, /*has_gripper=*/true, spec().physics_dt),
         cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT,
@@ -89,6 +94,10 @@ class LiftCube final : public MjEnv {
     obs[24] = 1.0;
     obs[25] = obs[26] = obs[27] = 0.0;
     std::copy(action().begin(), action().end(), obs.begin() + 28);
+    if (observe_goal_offset_) {
+      const double* cube = d->qpos + cube_qpos_;
+      for (int k = 0; k < 3; ++k) obs[36 + k] = target_[k] - cube[k];
+    }
   }
 
   // expert (privileged: reads the cube pose): hover above the cube, descend, close, then carry
@@ -283,6 +292,7 @@ class LiftCube final : public MjEnv {
     control_.ActionForJoints(home_qpos(), q_cmd_, action);
   }
 
+  const bool observe_goal_offset_;  // lift_cube_rel
   PandaIds ids_;
   JointPositionController control_;
   int cube_qpos_;
@@ -314,8 +324,21 @@ TaskSpec LiftCubeSpec() {
   return s;
 }
 
+TaskSpec LiftCubeRelSpec() {
+  TaskSpec s = LiftCubeSpec();
+  s.name = "lift_cube_rel";
+  s.description = "lift_cube, observing the target minus the cube position too";
+  s.obs_dim = 39;
+  s.observation_terms.push_back({"target_minus_object_position", 3});
+  return s;
+}
+
 std::unique_ptr<MjEnv> MakeLiftCube(SharedModel model) {
-  return std::make_unique<LiftCube>(std::move(model));
+  return std::make_unique<LiftCube>(std::move(model), /*observe_goal_offset=*/false);
+}
+
+std::unique_ptr<MjEnv> MakeLiftCubeRel(SharedModel model) {
+  return std::make_unique<LiftCube>(std::move(model), /*observe_goal_offset=*/true);
 }
 
 }  // namespace tdes

@@ -10,5 +10,8 @@ namespace tdes {
 
 TaskSpec LiftCubeSpec();
 std::unique_ptr<MjEnv> MakeLiftCube(SharedModel model);
+// the same task with the target minus the cube position appended to the observation (39 terms)
+TaskSpec LiftCubeRelSpec();
+std::unique_ptr<MjEnv> MakeLiftCubeRel(SharedModel model);
 
 }  // namespace tdes

@@ -1,0 +1,65 @@
+# lift_cube_rel: configs/lift_cube.yaml on the task variant that also observes the target minus the
+# cube position, with the entropy coefficient falling past 0 to -0.01 (an entropy penalty) over the
+# same decay, 5M to 10M env steps. docs/results.md has the runs behind both changes:
+# - lift_cube's slow seeds grasp and lift by 4-6M env steps, then spend most of the rest learning
+#   to carry the cube towards the target instead of to one place that suits all targets; with the
+#   offset observed, seed 2's rolling training success was 0.81 at 12.3M (lift_cube: 0.02);
+# - PPO trains the sampled policy, and at the action std that lift's exploration leaves (0.33-0.38)
+#   the mean policy, the one evaluated and refined, lags far behind it (seed 2: 0.11 mean-action
+#   success against 0.81 sampled at 12.3M). The penalty shrinks the std to about 0.12 by 12M.
+task: lift_cube_rel
+seed: 0
+threads: 0
+env:
+  num_envs: 128
+budget:
+  total_env_steps: 24000000
+  handoff:
+    enabled: true
+    success_rate: 0
+    eval_success_rate: 0.5
+    window: 200
+    plateau_iterations: 0
+    max_fraction: 0.83
+ppo:
+  steps_per_env: 96
+  learning_rate: 5.0e-4
+  schedule: adaptive
+  desired_kl: 0.02
+  gamma: 0.98
+  lam: 0.95
+  clip: 0.2
+  value_clip: true
+  entropy_coef: 0.003
+  entropy_decay_start: 5000000
+  entropy_decay_steps: 5000000
+  entropy_coef_final: -0.01
+  value_coef: 1.0
+  epochs: 5
+  minibatches: 4
+  max_grad_norm: 1.0
+  init_std: 0.5
+  normalize_observations: true
+  actor:  {hidden: [128, 64], activation: elu}
+  critic: {hidden: [128, 64], activation: elu}
+  checkpoint_every: 50
+  eval_every: 50
+es:
+  method: tdes
+  sigma: 0.0125
+  sigma_decay: 0.99
+  sigma_min: 1.0e-3
+  learning_rate: 6.25e-5   # Table 1: 0.005 x sigma 0.0125 (docs/es.md: the paper's g carries sigma)
+  # x sigma_t / 0.0125: the paper's step, constant while sigma decays. At a constant rate the step
+  # grows 12.5x by the sigma floor: on seed 1, Gaussian ES and TD-ES took the handoff policy's
+  # 0.75 mean-action success to 0.00 (docs/es.md, docs/results.md)
+  learning_rate_schedule: sigma
+  optimizer: sgd
+  pairs: 32
+  episodes_per_candidate: 1
+  action_std: 0.01
+  gamma: 0.99
+  eval_every: 20
+eval:
+  episodes: 100
+  seed: 1000000
