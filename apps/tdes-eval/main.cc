@@ -44,6 +44,7 @@ int RunTasks(bool json) {
 struct PolicyArgs {
   std::string task, policy, checkpoint, json;
   bool stochastic = false, diagnose = false;
+  double action_std_scale = 1.0;
   int episodes = 100;
   std::uint64_t seed = 1000000;
   bool episodes_given = false, seed_given = false;
@@ -53,6 +54,10 @@ struct PolicyArgs {
 int RunPolicy(PolicyArgs a) {
   if (a.episodes <= 0) {
     throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
+  }
+  if (!(a.action_std_scale >= 0.0) || (a.action_std_scale != 1.0 && !a.stochastic)) {
+    throw tdes::UsageError("--action-std-scale needs --stochastic and a value >= 0, got " +
+                           std::to_string(a.action_std_scale));
   }
   if (a.checkpoint.empty() && a.task.empty()) {
     throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
@@ -72,15 +77,26 @@ int RunPolicy(PolicyArgs a) {
     ckpt_obs_dim = ckpt.obs_dim;
     ckpt_action_dim = ckpt.action_dim;
     policy_name = a.stochastic ? "checkpoint-stochastic" : "checkpoint";
+    if (a.action_std_scale != 1.0) {
+      char scale[32];
+      std::snprintf(scale, sizeof scale, "-std-x%g", a.action_std_scale);
+      policy_name += scale;
+    }
     auto net = std::make_shared<tdes::Policy>(tdes::PolicyFromCheckpoint(ckpt));
     auto ws = std::make_shared<tdes::PolicyBuffers>();
     // action noise has its own stream, far above the eval env indices
     auto rng = std::make_shared<tdes::Rng>(a.seed, tdes::Stream::kEvalEnv, 0xFFFFFFFF00000000ull);
     const bool stochastic = a.stochastic;
-    policy = [net, ws, rng, stochastic](tdes::VecEnv&, const tdes::RowMatrix& obs,
-                                        tdes::RowMatrix& actions) {
+    const double std_scale = a.action_std_scale;
+    auto mean = std::make_shared<tdes::RowMatrix>();
+    policy = [net, ws, rng, stochastic, std_scale, mean](tdes::VecEnv&, const tdes::RowMatrix& obs,
+                                                         tdes::RowMatrix& actions) {
       if (stochastic) {
         net->Sample(obs, actions, *rng, *ws);
+        if (std_scale != 1.0) {  // the same draws, their deviation from the mean scaled
+          net->Act(obs, *mean, *ws);
+          actions = *mean + std_scale * (actions - *mean);
+        }
       } else {
         net->Act(obs, actions, *ws);
       }
@@ -147,6 +163,9 @@ int main(int argc, char** argv) {
   policy->add_option("--checkpoint", pa.checkpoint, "evaluate a checkpoint's policy");
   policy->add_flag("--stochastic", pa.stochastic,
                    "with --checkpoint: sample actions from the policy's Gaussian (default: mean)");
+  policy->add_option("--action-std-scale", pa.action_std_scale,
+                     "with --stochastic: sample with the policy's std times this (default 1; 0 = "
+                     "the mean actions): how much a policy's success depends on its noise");
   policy->add_option("--episodes", pa.episodes,
                      "number of episodes (default: the checkpoint's eval.episodes, else 100)");
   policy->add_option("--seed", pa.seed,

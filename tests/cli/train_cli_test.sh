@@ -99,6 +99,24 @@ cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/c/checkpoints/final.ckpt" || fail "SIG
 "$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --episodes 4 --threads 2 --json "$tmp/e.json" > /dev/null
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['task']=='reach' and j['episodes']==4 and j['policy']=='checkpoint', j" "$tmp/e.json"
 "$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --stochastic --episodes 2 --threads 2 > /dev/null
+# --action-std-scale: 0 leaves the mean actions (the plain evaluation, exactly), 1 the plain sampling
+"$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --stochastic --action-std-scale 0 --episodes 4 \
+  --threads 2 --json "$tmp/e0.json" > /dev/null
+"$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --stochastic --episodes 4 --threads 2 --json "$tmp/s1.json" > /dev/null
+"$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --stochastic --action-std-scale 0.5 --episodes 4 \
+  --threads 2 --json "$tmp/s05.json" > /dev/null
+python3 - "$tmp/e.json" "$tmp/e0.json" "$tmp/s1.json" "$tmp/s05.json" <<'PY' || fail "--action-std-scale"
+import json, sys
+mean, zero, sampled, half = (json.load(open(f)) for f in sys.argv[1:])
+assert zero["mean_return"] == mean["mean_return"] and zero["policy"] == "checkpoint-stochastic-std-x0", zero
+assert half["policy"] == "checkpoint-stochastic-std-x0.5" and half["mean_return"] != sampled["mean_return"], half
+PY
+set +e
+"$EVAL" policy --checkpoint "$tmp/a/checkpoints/final.ckpt" --action-std-scale 0.5 --episodes 2 2> "$tmp/err"
+rc=$?
+set -e
+[ $rc -eq 2 ] && [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "--action-std-scale needs --stochastic" "$tmp/err" \
+  || fail "--action-std-scale without --stochastic: exit $rc, $(cat "$tmp/err")"
 head -c 100 "$tmp/a/checkpoints/final.ckpt" > "$tmp/torn.ckpt"
 set +e
 "$EVAL" policy --checkpoint "$tmp/torn.ckpt" --episodes 2 2> "$tmp/err"
