@@ -1,9 +1,9 @@
 # lift_cube_rel: configs/lift_cube.yaml on the task variant that also observes the target minus the
 # cube position, with the entropy coefficient falling past 0 to -0.01 (an entropy penalty) over the
 # same decay, 5M to 10M env steps. docs/results.md has the runs behind both changes:
-# - lift_cube's slow seeds grasp and lift by 4-6M env steps, then spend most of the rest learning
+# - lift_cube's slow seeds grasp and lift by 4-14M env steps, then spend most of the rest learning
 #   to carry the cube towards the target instead of to one place that suits all targets; with the
-#   offset observed, seed 2's rolling training success was 0.81 at 12.3M (lift_cube: 0.02);
+#   offset observed, seed 2's rolling training success was 0.505 at 9.8M (lift_cube: 0.01);
 # - PPO trains the sampled policy, and at the action std that lift's exploration leaves (0.33-0.38)
 #   the mean policy, the one evaluated and refined, lags far behind it (seed 2: 0.11 mean-action
 #   success against 0.81 sampled at 12.3M). The penalty shrinks the std to about 0.12 by 12M.
