@@ -240,7 +240,7 @@ TEST(LiftCubeRel, IsLiftCubeObservingTheGoalOffset) {
   plain.Reset();
   rel.Reset();
   RowMatrix actions(plain.num_envs(), plain.action_dim());
-  double offset_change = 0.0;
+  double cube_rise = 0.0;
   for (int t = 0; t < 200; ++t) {
     for (int i = 0; i < plain.num_envs(); ++i) {
       const auto a = plain.observations().row(i);
@@ -248,15 +248,15 @@ TEST(LiftCubeRel, IsLiftCubeObservingTheGoalOffset) {
       ASSERT_EQ(b.head(36), a) << "step " << t << ", env " << i;
       for (int k = 0; k < 3; ++k) ASSERT_EQ(b[36 + k], a[21 + k] - a[18 + k]);
     }
-    // the cube's rise above its resting height: the offset's z changes by as much
-    offset_change = std::max(offset_change, rel.observations().col(20).maxCoeff() - 0.02);
+    // the highest cube above its resting height: the offset's z changed by as much
+    cube_rise = std::max(cube_rise, rel.observations().col(20).maxCoeff() - 0.02);
     plain.ScriptedActions(actions);
     plain.Step(actions);
     rel.Step(actions);
     ASSERT_EQ(rel.rewards(), plain.rewards()) << "step " << t;
     ASSERT_EQ(rel.success(), plain.success()) << "step " << t;
   }
-  EXPECT_GT(offset_change, 0.05) << "the expert should have lifted the cube by now";
+  EXPECT_GT(cube_rise, 0.05) << "the expert should have lifted the cube by now";
 }
 
 }  // namespace
