@@ -73,16 +73,24 @@ def curve_at(run, marks):
     return rows
 
 
+def numbers(text):
+    """argparse type: comma-separated numbers ("0.25,0.5", "2e6,4e6")."""
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got '{text}'")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="+", help="tdes-train run folders")
-    p.add_argument("--levels", default="0.25,0.5,0.75", help="comma-separated success levels")
+    p.add_argument("--levels", type=numbers, default="0.25,0.5,0.75", help="comma-separated success levels")
     p.add_argument("--key", help="metrics field to threshold (default: eval_success if logged)")
     p.add_argument("--time-split", action="store_true", help="where the wall time went, per run")
-    p.add_argument("--at", help="comma-separated env-step marks (e.g. 2e6,4e6): the learning curve there")
+    p.add_argument("--at", type=numbers, help="comma-separated env-step marks (e.g. 2e6,4e6): the learning curve there")
     a = p.parse_args()
     if a.at:
-        marks = [float(x) for x in a.at.split(",")]
+        marks = a.at
         print("| run | mark | env steps | wall | return | action std | rolling success | eval success |")
         print("|---" * 8 + "|")
         fmt = lambda v, f: "-" if v is None else format(v, f)
@@ -103,7 +111,7 @@ def main():
             cells = " | ".join(f"{x / wall:.1%}" for x in parts)
             print(f"| {run} | {wall / 60:.1f} min | {cells} | {steps / parts[0]:,.0f} |")
         return
-    levels = [float(x) for x in a.levels.split(",")]
+    levels = a.levels
     print("| run | measure | " + " | ".join(f"{l:.0%}" for l in levels) + " | last | env steps | wall |")
     print("|---" * (len(levels) + 5) + "|")
     for run in a.runs:

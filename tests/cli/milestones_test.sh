@@ -40,4 +40,9 @@ check at-first "| 1M | 1.00M | 0.2 min | 2.0 | 0.500 | 0.100 | - |" "$out"
 check at-carry "| 2.5M | 3.00M | 0.6 min | 7.5 | 0.400 | 0.600 | 0.55 |" "$out"
 check at-past-end "| 4M | not reached |" "$out"
 
+# a mark that is not a number: argparse's one-line error and exit code 2
+err=$("$py" "$src/scripts/milestones.py" --at 2M "$tmp/run" 2>&1); rc=$?
+[[ $rc == 2 ]] || { echo "FAIL bad mark: exit $rc, expected 2"; fail=1; }
+check bad-mark "argument --at: expected comma-separated numbers, got '2M'" "$err"
+
 exit $fail
