@@ -7,8 +7,9 @@
 # - PPO trains the sampled policy, and at the action std that lift's exploration leaves (0.33-0.38)
 #   the mean policy, the one evaluated and refined, lags far behind it (seed 2: 0.11 mean-action
 #   success against 0.81 sampled at 12.3M). The penalty shrinks the std to about 0.12 by 12M.
-# Whether the grasp is found depends on the seed: of seeds 0-3 only seed 2 found it (and met 50%
-# mean-action success in about 26-30 minutes on 2 threads); Isaac Lab's init_std 1.0 and
+# Whether the grasp is found depends on the seed: of seeds 0-4 seeds 2 and 4 found it and met 50%
+# mean-action success (seed 2 in about 26-30 minutes on 2 threads, seed 4 in 36-39, after 17.82M
+# env steps); seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0 and
 # entropy_coef 0.006 found it on seeds 0 and 1 too, but reached no 50% by 12-13M env steps.
 task: lift_cube_rel
 seed: 0
