@@ -39,7 +39,7 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
             "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
             "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_start, "
             "entropy_decay_steps, entropy_coef_final, value_coef, epochs, "
-            "minibatches, max_grad_norm, init_std, normalize_observations, obs_clip, actor, critic, "
+            "minibatches, max_grad_norm, init_std, noise_correlation, normalize_observations, obs_clip, actor, critic, "
             "checkpoint_every, eval_every)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
@@ -126,6 +126,23 @@ TEST(Config, ResolvedYamlAndJsonRoundTripExactly) {
   EXPECT_EQ(y.ppo.learning_rate, 0.1 + 0.2);
   EXPECT_EQ(j.budget.handoff.eval_success_rate, 0.45);
   EXPECT_EQ(OverrideConfig(c, {"ppo.epochs=2"}).ppo.epochs, 2);
+}
+
+// ppo.noise_correlation: one value for every action dimension or one per dimension, each in [0, 1]
+TEST(Config, NoiseCorrelationIsOneValueOrOnePerActionDimension) {
+  EXPECT_TRUE(ParseConfig("task: reach\n", "t.yaml").ppo.noise_correlation.empty());
+  EXPECT_EQ(ParseConfig("task: reach\nppo: {noise_correlation: 0.5}\n", "t.yaml").ppo.noise_correlation,
+            (std::vector<double>{0.5}));
+  const Config c = ParseConfig("task: lift_cube\nppo: {noise_correlation: [0, 0, 0, 0, 0, 0, 0, 0.9]}\n", "t.yaml");
+  EXPECT_EQ(c.ppo.noise_correlation, (std::vector<double>{0, 0, 0, 0, 0, 0, 0, 0.9}));
+  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: [0.5, 0.5]\n"),
+            "test.yaml:3:22: ppo.noise_correlation: expected one value or 7 (reach's action dimension), got 2");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: [0, 0, 0, 0, 0, 0, 1.5]\n"),
+            "test.yaml:3:41: ppo.noise_correlation[6]: expected a number in [0, 1], got 1.5");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: {a: 1}\n"),
+            "test.yaml:3:22: ppo.noise_correlation: expected a number in [0, 1] or a list of them, got a map");
 }
 
 TEST(Config, UnreadableFileIsAUsageError) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
@@ -56,25 +57,46 @@ TEST(PpoTrainer, ThreadCountDoesNotChangeResults) {
 }
 
 // checkpoint mid-episode (24-step iterations inside 250-step episodes), restore into a fresh
-// trainer: the env replay must reproduce every env and the run continues bit-identically
+// trainer: the env replay must reproduce every env and the run continues bit-identically; with
+// correlated action noise (ppo.noise_correlation) the noise carried over is restored too
 TEST(PpoTrainer, RestoreContinuesBitIdentically) {
-  PpoTrainer full(SmallReach(), 2, 0);
-  for (int k = 0; k < 4; ++k) full.Iterate();
+  for (const std::vector<double>& rho : {std::vector<double>{}, std::vector<double>{0.9}}) {
+    Config config = SmallReach();
+    config.ppo.noise_correlation = rho;
+    PpoTrainer full(config, 2, 0);
+    for (int k = 0; k < 4; ++k) full.Iterate();
 
-  PpoTrainer first(SmallReach(), 2, 0);
-  for (int k = 0; k < 2; ++k) first.Iterate();
+    PpoTrainer first(config, 2, 0);
+    for (int k = 0; k < 2; ++k) first.Iterate();
+    Checkpoint c;
+    first.WriteCheckpoint(c);
+    EXPECT_EQ(c.state["ppo"].contains("action_noise"), !rho.empty());
+    const Checkpoint loaded = CheckpointFromJson(CheckpointToJson(c), "memory");
+    PpoTrainer resumed(config, 2, 0);
+    resumed.Restore(loaded);
+    EXPECT_EQ(resumed.iteration(), 2);
+    PpoIterationStats last;
+    for (int k = 0; k < 2; ++k) last = resumed.Iterate();
+    EXPECT_EQ(Trainable(resumed), Trainable(full)) << rho.size();
+    EXPECT_EQ(resumed.learning_rate(), full.learning_rate());
+    EXPECT_EQ(resumed.env_steps(), full.env_steps());
+    EXPECT_EQ(last.iteration, 4);
+  }
+}
+
+// correlated noise changes what PPO explores (and so its result); a checkpoint without the noise
+// state cannot continue such a run exactly, so it is refused
+TEST(PpoTrainer, NoiseCorrelationChangesTheRunAndNeedsItsStateToResume) {
+  Config independent = SmallReach(), correlated = SmallReach();
+  correlated.ppo.noise_correlation = {0.9};
+  PpoTrainer a(independent, 2, 0), b(correlated, 2, 0);
+  a.Iterate();
+  b.Iterate();
+  EXPECT_NE(Trainable(a), Trainable(b));
   Checkpoint c;
-  first.WriteCheckpoint(c);
-  const Checkpoint loaded = CheckpointFromJson(CheckpointToJson(c), "memory");
-  PpoTrainer resumed(SmallReach(), 2, 0);
-  resumed.Restore(loaded);
-  EXPECT_EQ(resumed.iteration(), 2);
-  PpoIterationStats last;
-  for (int k = 0; k < 2; ++k) last = resumed.Iterate();
-  EXPECT_EQ(Trainable(resumed), Trainable(full));
-  EXPECT_EQ(resumed.learning_rate(), full.learning_rate());
-  EXPECT_EQ(resumed.env_steps(), full.env_steps());
-  EXPECT_EQ(last.iteration, 4);
+  a.WriteCheckpoint(c);
+  PpoTrainer resumed(correlated, 2, 0);
+  EXPECT_THROW(resumed.Restore(c), UsageError);
 }
 
 TEST(PpoTrainer, RestoreRejectsAnotherShape) {

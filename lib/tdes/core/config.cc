@@ -200,7 +200,7 @@ void ReadNet(const Ctx& ctx, const YAML::Node& node, const std::string& path, Ne
 Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   Config c;
   YAML::Node task_node;
-  YAML::Node minibatch_node, sigma_min_node, entropy_final_node;
+  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, noise_correlation_node;
   Section(
       ctx, root, "",
       {{"task",
@@ -279,6 +279,20 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"minibatches", [&](const YAML::Node& v, const std::string& q) { o.minibatches = IntAtLeast(ctx, v, q, 1); minibatch_node = v; }},
                {"max_grad_norm", [&](const YAML::Node& v, const std::string& q) { o.max_grad_norm = Positive(ctx, v, q); }},
                {"init_std", [&](const YAML::Node& v, const std::string& q) { o.init_std = Positive(ctx, v, q); }},
+               {"noise_correlation",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.noise_correlation.clear();
+                  if (v.IsScalar()) {
+                    o.noise_correlation.push_back(Unit(ctx, v, q));
+                  } else if (v.IsSequence()) {
+                    for (std::size_t k = 0; k < v.size(); ++k) {
+                      o.noise_correlation.push_back(Unit(ctx, v[k], q + "[" + std::to_string(k) + "]"));
+                    }
+                  } else {
+                    ctx.Fail(v, q, "expected a number in [0, 1] or a list of them, got " + Shown(v));
+                  }
+                  noise_correlation_node = v;
+                }},
                {"normalize_observations", [&](const YAML::Node& v, const std::string& q) { o.normalize_observations = ReadBool(ctx, v, q); }},
                {"obs_clip", [&](const YAML::Node& v, const std::string& q) { o.obs_clip = Positive(ctx, v, q); }},
                {"actor", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.actor); }},
@@ -332,6 +346,13 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
     ctx.Fail(entropy_final_node, "ppo.entropy_coef_final",
              "expected 0 unless ppo.entropy_decay_steps > 0 (the decay ends at it), got " +
                  Num(c.ppo.entropy_coef_final));
+  }
+  const std::size_t n_rho = c.ppo.noise_correlation.size();
+  const int action_dim = FindTask(c.task).spec.action_dim;
+  if (n_rho > 1 && n_rho != static_cast<std::size_t>(action_dim)) {
+    ctx.Fail(noise_correlation_node, "ppo.noise_correlation",
+             "expected one value or " + std::to_string(action_dim) + " (" + c.task +
+                 "'s action dimension), got " + std::to_string(n_rho));
   }
   if (c.es.sigma_min > c.es.sigma) {
     ctx.Fail(sigma_min_node ? sigma_min_node : root, "es.sigma_min",
@@ -390,9 +411,10 @@ void Line(std::ostringstream& out, int indent, const std::string& key, const std
 
 std::string Bool(bool b) { return b ? "true" : "false"; }
 
-std::string List(const std::vector<int>& v) {
+template <typename T>
+std::string List(const std::vector<T>& v) {
   std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
   return s + "]";
 }
 
@@ -459,6 +481,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "minibatches", std::to_string(p.minibatches));
   Line(o, 2, "max_grad_norm", Num(p.max_grad_norm));
   Line(o, 2, "init_std", Num(p.init_std));
+  Line(o, 2, "noise_correlation", List(p.noise_correlation));
   Line(o, 2, "normalize_observations", Bool(p.normalize_observations));
   Line(o, 2, "obs_clip", Num(p.obs_clip));
   Line(o, 2, "actor", "{hidden: " + List(p.actor.hidden) + ", activation: " + p.actor.activation + "}");
@@ -528,6 +551,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"minibatches", p.minibatches},
         {"max_grad_norm", p.max_grad_norm},
         {"init_std", p.init_std},
+        {"noise_correlation", p.noise_correlation},
         {"normalize_observations", p.normalize_observations},
         {"obs_clip", p.obs_clip},
         {"actor", net(p.actor)},

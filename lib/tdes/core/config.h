@@ -65,6 +65,9 @@ struct PpoConfig {
   int minibatches = 4;
   double max_grad_norm = 1.0;
   double init_std = 1.0;
+  // AR(1) correlation of the action noise from one control step to the next, per action dimension
+  // (one value: every dimension); empty = 0, PPO's independent noise (rl/action_noise.h)
+  std::vector<double> noise_correlation;
   bool normalize_observations = true;
   double obs_clip = 10.0;  // normalized observations are clipped to +-obs_clip
   NetConfig actor;

@@ -43,6 +43,7 @@ PpoTrainer::PpoTrainer(const Config& config, int threads, std::int64_t schedule_
   envs_ = std::make_unique<VecEnv>(config.task, num_envs_, config.seed, Stream::kEnv, nthreads);
   obs_dim_ = envs_->obs_dim();
   action_dim_ = envs_->action_dim();
+  noise_ = ActionNoise(num_envs_, action_dim_, ppo_.noise_correlation);
   net_ = ActorCritic(obs_dim_, action_dim_, ppo_.actor.hidden, ParseActivation(ppo_.actor.activation),
                      ppo_.critic.hidden, ParseActivation(ppo_.critic.activation), ppo_.init_std,
                      ppo_.normalize_observations, ppo_.obs_clip);
@@ -112,9 +113,10 @@ void PpoTrainer::Collect(PpoIterationStats& stats) {
     auto t0 = Clock::now();
     ForwardInChunks(policy.actor(), obs_norm_, mean_, forward_ws_, envs_->threads());
     const RowMatrix& mean = mean_;
+    const RowMatrix& noise = noise_.Next(action_rng_, log_count_);  // log_count_[i] = step in episode
     actions_ = mean;
     for (int i = 0; i < num_envs_; ++i) {
-      for (int j = 0; j < action_dim_; ++j) actions_(i, j) += std_dev[j] * action_rng_.Normal();
+      for (int j = 0; j < action_dim_; ++j) actions_(i, j) += std_dev[j] * noise(i, j);
     }
     GaussianLogProb(mean, log_std, actions_, log_prob);
     roll_mean_.middleRows(k0, num_envs_) = mean;
@@ -340,6 +342,8 @@ void PpoTrainer::WriteCheckpoint(Checkpoint& c) const {
       {"ep_length", ep_length_},
       {"ep_success_any", success_any},
   };
+  // the AR(1) exploration noise carries over between steps, iterations and a resume
+  if (noise_.correlated()) c.state["ppo"]["action_noise"] = ToBinary(noise_.last().data(), noise_.last().size());
 }
 
 void PpoTrainer::Restore(const Checkpoint& c) {
@@ -404,6 +408,12 @@ void PpoTrainer::Restore(const Checkpoint& c) {
     ep_success_any_.assign(success_any.begin(), success_any.end());
     obs_raw_ = Eigen::Map<const RowMatrix>(raw.data(), num_envs_, obs_dim_);
     obs_norm_ = Eigen::Map<const RowMatrix>(norm.data(), num_envs_, obs_dim_);
+    if (noise_.correlated()) {
+      if (!s.contains("action_noise")) mismatch("no action noise state, which ppo.noise_correlation > 0 needs");
+      const std::vector<double> noise =
+          FromBinary(s.at("action_noise"), "state.ppo.action_noise", static_cast<long>(num_envs_) * action_dim_);
+      noise_.set_last(Eigen::Map<const RowMatrix>(noise.data(), num_envs_, action_dim_));
+    }
 
     // replay: each env restarts its current episode from the saved stream and repeats its actions
     std::size_t offset = 0;

@@ -26,6 +26,7 @@
 #include "tdes/env/vec_env.h"
 #include "tdes/nn/actor_critic.h"
 #include "tdes/nn/adam.h"
+#include "tdes/rl/action_noise.h"
 #include "tdes/rl/ppo_loss.h"
 
 namespace tdes {
@@ -97,6 +98,7 @@ class PpoTrainer {
   Adam adam_;
   double lr_;
   Rng action_rng_, shuffle_rng_;
+  ActionNoise noise_;  // the e of a = mean + std * e (ppo.noise_correlation)
   std::int64_t env_steps_ = 0, iteration_ = 0;
 
   // current observations: raw (as the envs gave them) and normalized (what the policy saw)
