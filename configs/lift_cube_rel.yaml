@@ -10,7 +10,8 @@
 # Whether the grasp is found depends on the seed: of seeds 0-4 seeds 2 and 4 found it and met 50%
 # mean-action success (seed 2 in about 26-30 minutes on 2 threads, seed 4 in 36-39, after 17.82M
 # env steps); seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0 and
-# entropy_coef 0.006 found it on seeds 0 and 1 too, but reached no 50% by 12-13M env steps.
+# entropy_coef 0.006 found it on seeds 0 and 1 too, but reached no 50% by 12-13M env steps;
+# init_std 1.0 alone found it on seeds 1 and 3, but seed 1 reached 0.22 by the cap (session 14).
 task: lift_cube_rel
 seed: 0
 threads: 0
