@@ -11,7 +11,8 @@
 # mean-action success (seed 2 in about 26-30 minutes on 2 threads, seed 4 in 36-39, after 17.82M
 # env steps); seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0 and
 # entropy_coef 0.006 found it on seeds 0 and 1 too, but reached no 50% by 12-13M env steps;
-# init_std 1.0 alone found it on seeds 1 and 3, but seed 1 reached 0.22 by the cap (session 14).
+# init_std 1.0 alone found it on seeds 1 and 3, which then reached 0.22 and 0.35 by 19.9M and
+# 17.8M env steps (session 14).
 task: lift_cube_rel
 seed: 0
 threads: 0
