@@ -1,23 +1,27 @@
 # lift_cube_rel: configs/lift_cube.yaml on the task variant that also observes the target minus the
 # cube position, with the entropy coefficient falling past 0 to -0.01 (an entropy penalty) over the
-# same decay, 5M to 10M env steps. docs/results.md has the runs behind both changes:
+# same decay, 5M to 10M env steps, and Isaac Lab's reward curriculum (action_rate and joint_vel
+# penalties from -1e-4 to -0.1) from 5M env steps. docs/results.md has the runs behind each change:
 # - lift_cube's slow seeds grasp and lift by 4-14M env steps, then spend most of the rest learning
 #   to carry the cube towards the target instead of to one place that suits all targets; with the
 #   offset observed, seed 2's rolling training success was 0.505 at 9.8M (lift_cube: 0.01);
 # - PPO trains the sampled policy, and at the action std that lift's exploration leaves (0.33-0.38)
 #   the mean policy, the one evaluated and refined, lags far behind it (seed 2: 0.11 mean-action
-#   success against 0.81 sampled at 12.3M). The penalty shrinks the std to about 0.12 by 12M.
-# Whether the grasp is found depends on the seed: of seeds 0-4 seeds 2 and 4 found it and met 50%
-# mean-action success (seed 2 in about 26-30 minutes on 2 threads, seed 4 in 36-39, after 17.82M
-# env steps); seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0 and
-# entropy_coef 0.006 found it on seeds 0 and 1 too, but reached no 50% by 12-13M env steps;
-# init_std 1.0 alone found it on seeds 1 and 3, which then reached 0.22 and 0.35 by 19.9M and
-# 17.8M env steps (session 14).
+#   success against 0.81 sampled at 12.3M). The penalty shrinks the std to about 0.12 by 12M;
+# - under the -1e-4 penalties the mean policy chatters (action changes of about 0.9 per joint and
+#   step while it holds the cube at the target) and drifts off the target by the final step, where
+#   success is tested. With the curriculum from 5M seed 2 handed off at 50% mean-action success
+#   after 11.06M env steps (14.75M without).
+# Whether the grasp is found depends on the seed: of seeds 0-4 seeds 2 and 4 found it under
+# init_std 0.5; seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0
+# found it on seeds 0 and 1 (entropy 0.006) and on 1 and 3 (entropy 0.003) without the curriculum,
+# but then learned the target slowly (sessions 13-14).
 task: lift_cube_rel
 seed: 0
 threads: 0
 env:
   num_envs: 128
+  curriculum_env_steps: 5000000
 budget:
   total_env_steps: 24000000
   handoff:

@@ -65,6 +65,7 @@ int RunPolicy(PolicyArgs a) {
   std::string task_name = a.task;
   std::string policy_name = a.policy;
   int ckpt_obs_dim = 0, ckpt_action_dim = 0;
+  bool curriculum = false;
   tdes::BatchPolicy policy;
   if (!a.checkpoint.empty()) {
     // the checkpoint's own policy: deterministic mean actions unless --stochastic
@@ -73,6 +74,11 @@ int RunPolicy(PolicyArgs a) {
     const nlohmann::json eval = ckpt.config.value("eval", nlohmann::json::object());
     if (!a.episodes_given) a.episodes = eval.value("episodes", a.episodes);
     if (!a.seed_given) a.seed = eval.value("seed", a.seed);
+    // returns under the reward the checkpoint was trained on last (env.curriculum_env_steps)
+    tdes::Config run;
+    run.env.curriculum_env_steps =
+        ckpt.config.value("env", nlohmann::json::object()).value("curriculum_env_steps", std::int64_t{0});
+    curriculum = tdes::CurriculumActive(run, ckpt.env_steps.ppo);
     task_name = ckpt.task;
     ckpt_obs_dim = ckpt.obs_dim;
     ckpt_action_dim = ckpt.action_dim;
@@ -123,6 +129,7 @@ int RunPolicy(PolicyArgs a) {
   options.seed = a.seed;
   options.threads = a.threads;
   options.diagnose = a.diagnose;
+  options.curriculum = curriculum;
   tdes::EvalResult result = tdes::Evaluate(task, tdes::LoadTaskModel(task), policy, options);
   result.policy = policy_name;
   const nlohmann::json j = tdes::ToJson(result);

@@ -145,6 +145,23 @@ TEST(Config, NoiseCorrelationIsOneValueOrOnePerActionDimension) {
             "test.yaml:3:22: ppo.noise_correlation: expected a number in [0, 1] or a list of them, got a map");
 }
 
+TEST(Config, CurriculumEnvStepsNeedATaskWithACurriculum) {
+  EXPECT_EQ(ParseConfig("task: lift_cube\n", "t.yaml").env.curriculum_env_steps, 0);
+  const Config c = ParseConfig("task: lift_cube_rel\nenv: {curriculum_env_steps: 5e6}\n", "t.yaml");
+  EXPECT_EQ(c.env.curriculum_env_steps, 5000000);
+  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
+  // the switch is at the first PPO iteration that starts at or after the mark
+  EXPECT_FALSE(CurriculumActive(c, 4999999));
+  EXPECT_TRUE(CurriculumActive(c, 5000000));
+  EXPECT_FALSE(CurriculumActive(ParseConfig("task: lift_cube\n", "t.yaml"), 1000000000));
+  EXPECT_EQ(ErrorOf("task: reach\nenv:\n  curriculum_env_steps: 1000\n"),
+            "test.yaml:3:25: env.curriculum_env_steps: expected 0: task 'reach' has no reward "
+            "curriculum (tasks with one: lift_cube, lift_cube_rel), got 1000");
+  EXPECT_EQ(ErrorOf("task: lift_cube\nenv:\n  curriculum_env_steps: -1\n"),
+            "test.yaml:3:25: env.curriculum_env_steps: expected an integer >= 0, got -1");
+}
+
 TEST(Config, UnreadableFileIsAUsageError) {
   try {
     LoadConfig("/nonexistent/dir/cfg.yaml");

@@ -230,6 +230,53 @@ TEST(LiftCube, ZeroPolicyFails) {
   EXPECT_EQ(r.unstable_resets, 0);
 }
 
+// Isaac Lab's curriculum: both penalties to -0.1 (from -1e-4), nothing else, under the same actions
+// (the expert's, which move the arm and change the gripper command)
+TEST(LiftCube, CurriculumRaisesBothPenaltiesToIsaacLabsFinalWeight) {
+  VecEnv before("lift_cube", 2, /*seed=*/4, Stream::kEnv, /*threads=*/1);
+  VecEnv after("lift_cube", 2, /*seed=*/4, Stream::kEnv, /*threads=*/1);
+  after.SetCurriculum(true);
+  EXPECT_FALSE(before.env(0).curriculum());
+  EXPECT_TRUE(after.env(1).curriculum());
+  EXPECT_FALSE(FindTask("lift_cube").spec.curriculum.empty());
+  EXPECT_TRUE(FindTask("reach").spec.curriculum.empty());
+  before.Reset();
+  after.Reset();
+  const PandaIds ids(before.env(0).model());
+  const double dt = before.spec().control_dt();
+  RowMatrix actions(before.num_envs(), before.action_dim());
+  double largest_gap = 0.0;
+  for (int t = 0; t < 150; ++t) {
+    before.ScriptedActions(actions);
+    before.Step(actions);
+    after.Step(actions);
+    ASSERT_EQ(after.observations(), before.observations()) << "step " << t;
+    ASSERT_EQ(after.success(), before.success()) << "step " << t;
+    for (int i = 0; i < before.num_envs(); ++i) {
+      const MjEnv& e = after.env(i);
+      const double sums = ActionRateL2(e.action(), e.prev_action()) + JointVelL2(ids, e.data());
+      ASSERT_NEAR(before.rewards()[i] - after.rewards()[i], (0.1 - 1e-4) * sums * dt, 1e-12)
+          << "step " << t << ", env " << i;
+      largest_gap = std::max(largest_gap, before.rewards()[i] - after.rewards()[i]);
+    }
+  }
+  EXPECT_GT(largest_gap, 1e-4) << "the expert's motion should cost something under the curriculum";
+}
+
+// an evaluation under the curriculum (a checkpoint trained past env.curriculum_env_steps) reports
+// the return of the raised penalties; success does not depend on them
+TEST(LiftCube, EvaluationUnderTheCurriculumChangesReturnsNotSuccess) {
+  const TaskEntry& task = FindTask("lift_cube");
+  const SharedModel model = LoadTaskModel(task);
+  EvalOptions options{.episodes = 4, .seed = 77, .threads = 2};
+  const EvalResult before = Evaluate(task, model, ScriptedPolicy(), options);
+  options.curriculum = true;
+  const EvalResult after = Evaluate(task, model, ScriptedPolicy(), options);
+  EXPECT_EQ(after.success_rate, before.success_rate);
+  EXPECT_EQ(after.env_steps, before.env_steps);
+  EXPECT_LT(after.mean_return, before.mean_return);
+}
+
 // lift_cube_rel is lift_cube with the target minus the cube position appended: the same resets,
 // physics, rewards and successes under the same actions (the expert's, which lift the cube, so
 // that the offset changes)

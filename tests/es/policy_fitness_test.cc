@@ -57,6 +57,24 @@ TEST(PolicyFitness, IdenticalForAnyThreadCountAndCountsEverySteps) {
   EXPECT_NE(fit[0][0], fit[0][1]);
 }
 
+// PolicyFitnessOptions::curriculum: the refiner ranks under the reward PPO ended on
+TEST(PolicyFitness, RanksUnderTheRewardCurriculumWhenAsked) {
+  const TaskEntry& task = FindTask("lift_cube");
+  const SharedModel model = LoadTaskModel(task);
+  Policy policy(task.spec.obs_dim, task.spec.action_dim, {16}, Activation::kElu, 1.0, false, 10.0);
+  Rng rng(5);
+  policy.actor().Init(rng);
+  const std::vector<double> theta = Params(policy);
+  double ret[2];
+  for (const bool curriculum : {false, true}) {
+    PolicyFitness fitness(task, model, policy,
+                          {.action_std = 0.3, .seed = 9, .threads = 1, .curriculum = curriculum});
+    ret[curriculum] = fitness.EvaluateParameters(theta, 0);
+  }
+  // the same episodes (same actions, same noise) pay the larger penalties
+  EXPECT_LT(ret[1], ret[0]);
+}
+
 TEST(PolicyFitness, PairItemsScoreEachCandidateAndOddRanges) {
   ReachFixture f;
   const Policy policy = SmallReachPolicy(3);

@@ -171,6 +171,45 @@ TEST(PpoTrainer, EntropyCoefficientDecaysToItsFinalValue) {
   EXPECT_LT(final_std(-0.05), final_std(0.0));
 }
 
+// env.curriculum_env_steps: the task's reward curriculum is on from the first iteration that
+// starts at the mark; the run is the same up to it and differs after, and a resume across the
+// switch is still exact (the state is derived from the env steps)
+TEST(PpoTrainer, RewardCurriculumSwitchesAtItsEnvStepMark) {
+  Config c = ParseConfig("task: lift_cube\n", "test");
+  c.env.num_envs = 4;
+  c.ppo.steps_per_env = 16;
+  c.ppo.epochs = 1;
+  c.ppo.minibatches = 2;
+  c.ppo.actor.hidden = c.ppo.critic.hidden = {16};
+  Config with = c;
+  with.env.curriculum_env_steps = 2 * 4 * 16;  // two iterations
+  PpoTrainer plain(c, 1, 0), curriculum(with, 1, 0);
+  for (const bool expected : {false, false, true, true}) {
+    const PpoIterationStats a = plain.Iterate(), b = curriculum.Iterate();
+    EXPECT_FALSE(a.curriculum);
+    EXPECT_EQ(b.curriculum, expected) << "iteration " << b.iteration;
+    EXPECT_EQ(curriculum.envs().env(3).curriculum(), expected);
+    if (expected) {
+      EXPECT_NE(Trainable(curriculum), Trainable(plain)) << "iteration " << b.iteration;
+    } else {
+      EXPECT_EQ(Trainable(curriculum), Trainable(plain)) << "iteration " << b.iteration;
+    }
+  }
+  EXPECT_TRUE(curriculum.curriculum());
+
+  PpoTrainer first(with, 1, 0);
+  first.Iterate();
+  first.Iterate();
+  EXPECT_TRUE(first.curriculum());  // the next rollout is the first with it
+  Checkpoint ckpt;
+  first.WriteCheckpoint(ckpt);
+  PpoTrainer resumed(with, 1, 0);
+  resumed.Restore(CheckpointFromJson(CheckpointToJson(ckpt), "memory"));
+  resumed.Iterate();
+  resumed.Iterate();
+  EXPECT_EQ(Trainable(resumed), Trainable(curriculum));
+}
+
 // a short seeded run on reach improves the mean episode return (deterministic: same binary,
 // same numbers; measured -0.171 -> -0.121 over 32k env steps, seed 3)
 TEST(PpoTrainer, ImprovesReachReturnInAShortRun) {

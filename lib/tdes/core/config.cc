@@ -200,7 +200,7 @@ void ReadNet(const Ctx& ctx, const YAML::Node& node, const std::string& path, Ne
 Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   Config c;
   YAML::Node task_node;
-  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, noise_correlation_node;
+  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, noise_correlation_node, curriculum_node;
   Section(
       ctx, root, "",
       {{"task",
@@ -223,9 +223,14 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
         [&](const YAML::Node& n, const std::string& p) { c.threads = IntAtLeast(ctx, n, p, 0, 4096); }},
        {"env",
         [&](const YAML::Node& n, const std::string& p) {
-          Section(ctx, n, p, {{"num_envs", [&](const YAML::Node& v, const std::string& q) {
-                                 c.env.num_envs = IntAtLeast(ctx, v, q, 1, 1 << 20);
-                               }}});
+          Section(ctx, n, p,
+                  {{"num_envs", [&](const YAML::Node& v, const std::string& q) {
+                      c.env.num_envs = IntAtLeast(ctx, v, q, 1, 1 << 20);
+                    }},
+                   {"curriculum_env_steps", [&](const YAML::Node& v, const std::string& q) {
+                      c.env.curriculum_env_steps = Int64AtLeast(ctx, v, q, 0);
+                      curriculum_node = v;
+                    }}});
         }},
        {"budget",
         [&](const YAML::Node& n, const std::string& p) {
@@ -347,8 +352,18 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
              "expected 0 unless ppo.entropy_decay_steps > 0 (the decay ends at it), got " +
                  Num(c.ppo.entropy_coef_final));
   }
+  const TaskSpec& spec = FindTask(c.task).spec;
+  if (c.env.curriculum_env_steps > 0 && spec.curriculum.empty()) {
+    std::string with;
+    for (const TaskEntry& t : Tasks()) {
+      if (!t.spec.curriculum.empty()) with += (with.empty() ? "" : ", ") + t.spec.name;
+    }
+    ctx.Fail(curriculum_node, "env.curriculum_env_steps",
+             "expected 0: task '" + c.task + "' has no reward curriculum (tasks with one: " + with +
+                 "), got " + std::to_string(c.env.curriculum_env_steps));
+  }
   const std::size_t n_rho = c.ppo.noise_correlation.size();
-  const int action_dim = FindTask(c.task).spec.action_dim;
+  const int action_dim = spec.action_dim;
   if (n_rho > 1 && n_rho != static_cast<std::size_t>(action_dim)) {
     ctx.Fail(noise_correlation_node, "ppo.noise_correlation",
              "expected one value or " + std::to_string(action_dim) + " (" + c.task +
@@ -452,6 +467,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 0, "threads", std::to_string(c.threads));
   o << "env:\n";
   Line(o, 2, "num_envs", std::to_string(c.env.num_envs));
+  Line(o, 2, "curriculum_env_steps", std::to_string(c.env.curriculum_env_steps));
   o << "budget:\n";
   Line(o, 2, "total_env_steps", std::to_string(c.budget.total_env_steps));
   o << "  handoff:\n";
@@ -523,7 +539,7 @@ nlohmann::json ConfigToJson(const Config& c) {
       {"task", c.task},
       {"seed", c.seed},
       {"threads", c.threads},
-      {"env", {{"num_envs", c.env.num_envs}}},
+      {"env", {{"num_envs", c.env.num_envs}, {"curriculum_env_steps", c.env.curriculum_env_steps}}},
       {"budget",
        {{"total_env_steps", c.budget.total_env_steps},
         {"handoff",

@@ -19,6 +19,10 @@ namespace tdes {
 
 struct EnvConfig {
   int num_envs = 512;
+  // Isaac Lab's reward curriculum (the task's TaskSpec::curriculum says what it changes) applies
+  // to every PPO iteration that starts at or after this many env steps; 0 = never. Refinement and
+  // evaluation keep the reward the handoff checkpoint was trained on last (CurriculumActive).
+  std::int64_t curriculum_env_steps = 0;
 };
 
 struct HandoffConfig {
@@ -124,6 +128,12 @@ inline const std::vector<std::string> kEsMethods = {
 
 // Reads, overrides and validates a config file. Every failure is a UsageError naming
 // file:line:column and the key path (or the --set override).
+// Whether env.curriculum_env_steps has switched the task's reward curriculum on once a run has
+// used env_steps (PPO's, the count a PPO iteration starts from or a checkpoint carries).
+inline bool CurriculumActive(const Config& c, std::int64_t env_steps) {
+  return c.env.curriculum_env_steps > 0 && env_steps >= c.env.curriculum_env_steps;
+}
+
 Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 // Same from YAML text; `source` stands for the file name in messages.
 Config ParseConfig(const std::string& yaml, const std::string& source,

@@ -74,6 +74,9 @@ class MjEnv {
   std::span<const double> action() const { return action_; }
   std::span<const double> prev_action() const { return prev_action_; }
   Rng& rng() { return rng_; }
+  // the reward curriculum's state (TaskSpec::curriculum); tasks without one ignore it
+  void set_curriculum(bool on) { curriculum_ = on; }
+  bool curriculum() const { return curriculum_; }
 
  protected:
   virtual void ResetTask(Rng& rng) = 0;
@@ -96,6 +99,7 @@ class MjEnv {
   int home_key_;
   Rng rng_;
   int episode_step_ = 0;
+  bool curriculum_ = false;
   std::vector<double> action_;
   std::vector<double> prev_action_;
 };

@@ -19,7 +19,8 @@ nlohmann::json ToJson(const TaskSpec& spec) {
           {"control_dt", spec.control_dt()},
           {"episode_steps", spec.episode_steps},
           {"observation_terms", terms(spec.observation_terms)},
-          {"action_terms", terms(spec.action_terms)}};
+          {"action_terms", terms(spec.action_terms)},
+          {"curriculum", spec.curriculum}};
 }
 
 }  // namespace tdes

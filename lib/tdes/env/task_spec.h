@@ -24,6 +24,9 @@ struct TaskSpec {
   int episode_steps = 0;
   std::vector<TermSpec> observation_terms;
   std::vector<TermSpec> action_terms;
+  // what the task's reward curriculum changes once env.curriculum_env_steps switches it on
+  // (MjEnv::set_curriculum); empty = the task has none
+  std::string curriculum;
 
   double control_dt() const { return physics_dt * decimation; }
 };

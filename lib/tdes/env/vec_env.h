@@ -52,6 +52,10 @@ class VecEnv {
   void Step(const RowMatrix& actions);
   // the task's scripted expert for every env, into num_envs x action_dim
   void ScriptedActions(RowMatrix& actions);
+  // switches every env's reward curriculum (MjEnv::set_curriculum)
+  void SetCurriculum(bool on) {
+    for (auto& e : envs_) e->set_curriculum(on);
+  }
   // Called in Step for every env whose step stayed stable, on the post-step state before an
   // auto-reset, from the stepping threads (a hook may write only env i's own data). Off when empty.
   using StepHook = std::function<void(int env, const MjEnv& state)>;

@@ -35,6 +35,7 @@ PolicyFitness::PolicyFitness(const TaskEntry& task, SharedModel model, const Pol
   for (int i = 0; i < threads; ++i) {
     auto w = std::make_unique<Worker>();
     w->env = task.make(model);
+    w->env->set_curriculum(options_.curriculum);
     w->policy = policy;
     w->minus = policy;
     w->obs = RowMatrix::Zero(1, spec_.obs_dim);

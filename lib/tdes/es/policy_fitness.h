@@ -31,6 +31,7 @@ struct PolicyFitnessOptions {
   double gamma = 0.99;
   std::uint64_t seed = 0;
   int threads = 0;  // 0 = all OpenMP threads
+  bool curriculum = false;  // the task's reward curriculum on (the one the handoff policy ended on)
 };
 
 class PolicyFitness : public FitnessFunction {

@@ -31,8 +31,10 @@ std::string Join(const std::vector<int>& v) {
 
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
-PolicyFitnessOptions FitnessOptions(const Config& cfg) {
+// ckpt: the checkpoint refined; its PPO env steps say which reward PPO ended on (the curriculum)
+PolicyFitnessOptions FitnessOptions(const Config& cfg, const Checkpoint& ckpt) {
   PolicyFitnessOptions f;
+  f.curriculum = CurriculumActive(cfg, ckpt.env_steps.ppo);
   f.episodes_per_candidate = cfg.es.episodes_per_candidate;
   f.action_std = cfg.es.action_std;
   f.gamma = cfg.es.gamma;
@@ -59,10 +61,12 @@ struct CenterEval {
 };
 
 CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Policy policy,
-                          std::span<const double> theta, const Config& cfg) {
+                          std::span<const double> theta, const Config& cfg, bool curriculum) {
   policy.parameters() =
       Eigen::Map<const Vector>(theta.data(), static_cast<Eigen::Index>(theta.size()));
-  const EvalResult r = EvaluateMeanActions(task, model, policy, ValidationEvalOptions(cfg));
+  EvalOptions options = ValidationEvalOptions(cfg);
+  options.curriculum = curriculum;
+  const EvalResult r = EvaluateMeanActions(task, model, policy, options);
   return {r.mean_return, r.success_rate, r.env_steps};
 }
 
@@ -159,7 +163,8 @@ RefineResult RunRefinement(const RefineOptions& o) {
   const SharedModel model = LoadTaskModel(task);
   Policy policy = PolicyFromCheckpoint(parent);
   policy.normalizer().set_frozen(true);
-  PolicyFitness fitness(task, model, policy, FitnessOptions(cfg));
+  const PolicyFitnessOptions fitness_options = FitnessOptions(cfg, parent);
+  PolicyFitness fitness(task, model, policy, fitness_options);
   std::vector<double> theta0(policy.parameters().data(),
                              policy.parameters().data() + policy.num_parameters());
   Refiner refiner(ropt, theta0, fitness, comm);
@@ -234,7 +239,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
     CenterEval center;
     const bool evaluate = eval_every > 0 && (g.generation + 1) % eval_every == 0;
     if (root && evaluate) {
-      center = EvaluateCenter(task, model, policy, refiner.theta(), cfg);
+      center = EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
       result.center_return = center.ret;
       result.center_success = center.success;
     }
@@ -307,7 +312,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
 
   // the final center evaluation, if the last generation was not evaluated
   if (root && (eval_every <= 0 || refiner.generation() % eval_every != 0 || refiner.generation() == 0)) {
-    const CenterEval center = EvaluateCenter(task, model, policy, refiner.theta(), cfg);
+    const CenterEval center = EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
     result.center_return = center.ret;
     result.center_success = center.success;
   }
@@ -357,7 +362,7 @@ json DiagnoseVariance(const Config& cfg, const Checkpoint& ckpt, const std::stri
   const SharedModel model = LoadTaskModel(task);
   Policy policy = PolicyFromCheckpoint(ckpt);
   policy.normalizer().set_frozen(true);
-  PolicyFitness fitness(task, model, policy, FitnessOptions(cfg));
+  PolicyFitness fitness(task, model, policy, FitnessOptions(cfg, ckpt));
   const std::vector<double> theta(policy.parameters().data(),
                                   policy.parameters().data() + policy.num_parameters());
   const std::size_t d = theta.size();

@@ -66,6 +66,7 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   const auto start = std::chrono::steady_clock::now();
   const int num_envs = std::min(options.episodes, std::max(1, options.max_envs));
   VecEnv envs(task, model, num_envs, options.seed, options.stream, options.threads);
+  envs.SetCurriculum(options.curriculum);
   envs.Reset();
   std::vector<DiagnosticSums> running(options.diagnose ? num_envs : 0);
   if (options.diagnose) envs.set_step_hook([&](int i, const MjEnv& env) { running[i].Add(env); });

@@ -30,6 +30,7 @@ struct EvalOptions {
   int threads = 0;
   int max_envs = 256;
   bool diagnose = false;  // summarize the task's MjEnv::Diagnose quantities over the episodes
+  bool curriculum = false;  // the task's reward curriculum on (returns only; success ignores it)
 };
 
 // The periodic evaluation a run config asks for (PPO's ppo.eval_every, ES's es.eval_every):

@@ -55,6 +55,7 @@ json MetricsLine(const PpoIterationStats& s, const HandoffTracker& h, double wal
           {"explained_variance", s.explained_variance},
           {"learning_rate", s.learning_rate},
           {"entropy_coef", s.entropy_coef},
+          {"curriculum", s.curriculum},
           {"action_std", s.action_std},
           {"grad_norm", s.grad_norm},
           {"steps_per_second", 0.0},
@@ -158,7 +159,7 @@ TrainResult RunTraining(const TrainOptions& o) {
   // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
-  const EvalOptions eval_options = ValidationEvalOptions(cfg);
+  EvalOptions eval_options = ValidationEvalOptions(cfg);
 
   std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
@@ -177,6 +178,7 @@ TrainResult RunTraining(const TrainOptions& o) {
     line["iteration_seconds"] = iter_seconds;
     std::string eval_note;
     if (cfg.ppo.eval_every > 0 && s.iteration % cfg.ppo.eval_every == 0) {
+      eval_options.curriculum = trainer.curriculum();  // the return of the reward a refiner would rank
       const EvalResult e = EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
       line["eval_success"] = e.success_rate;
       line["eval_return"] = e.mean_return;

@@ -107,6 +107,10 @@ void PpoTrainer::Collect(PpoIterationStats& stats) {
   roll_log_std_ = log_std;
   episodes_.clear();
   Vector log_prob, final_values;
+  // the reward curriculum switches only here, so a whole rollout sees one reward and a resumed
+  // run (which restarts at an iteration boundary) sees the same one
+  stats.curriculum = CurriculumActive(config_, env_steps_);
+  envs_->SetCurriculum(stats.curriculum);
 
   for (int t = 0; t < steps_; ++t) {
     const Eigen::Index k0 = static_cast<Eigen::Index>(t) * num_envs_;

@@ -48,6 +48,7 @@ struct PpoIterationStats {
   double clip_fraction = 0.0, explained_variance = 0.0;
   double learning_rate = 0.0;  // after the iteration's updates
   double entropy_coef = 0.0;   // the one the iteration's updates used
+  bool curriculum = false;     // the task's reward curriculum was on in this rollout
   double action_std = 0.0;     // mean of exp(log_std)
   double grad_norm = 0.0;      // mean pre-clipping norm
   // wall time of the collection split into env stepping, policy/critic inference and the rest
@@ -79,6 +80,8 @@ class PpoTrainer {
   double learning_rate() const { return lr_; }
   // the entropy coefficient of the next update (ppo.entropy_decay_steps)
   double EntropyCoef() const;
+  // whether the next rollout runs with the task's reward curriculum (env.curriculum_env_steps)
+  bool curriculum() const { return CurriculumActive(config_, env_steps_); }
   std::int64_t batch_size() const { return static_cast<std::int64_t>(steps_) * num_envs_; }
   void set_schedule_env_steps(std::int64_t steps) { schedule_env_steps_ = steps; }
   VecEnv& envs() { return *envs_; }

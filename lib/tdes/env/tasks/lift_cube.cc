@@ -10,8 +10,10 @@
 //   object_goal_tracking_fine_grained   5.0    lifted * (1 - tanh(d_goal / 0.05))
 //   action_rate                        -1e-4   sum (a_t - a_{t-1})^2 over the 8 raw actions
 //   joint_vel                          -1e-4   sum qdot^2 over the 9 robot joints
-// Isaac Lab's curriculum (both penalties to -0.1 after 10000 steps) is not applied: the weights
-// stay fixed so that the return is one stationary objective for PPO and ES alike.
+// Isaac Lab's curriculum sets both penalties to -0.1 after 10000 policy steps. Here it is off
+// unless env.curriculum_env_steps sets its switch in total env steps (MjEnv::set_curriculum):
+// PPO switches it at an iteration boundary, and refinement keeps the reward PPO ended on, so the
+// return ES ranks stays one stationary objective.
 // Difference: Isaac Lab's lifted is the height test alone. Here the cube must also be grasped;
 // otherwise PPO learned to earn the lifting terms by batting the cube into the air or carrying it
 // on an open hand (docs/tasks.md).
@@ -41,6 +43,9 @@ constexpr double kSuccessRadius = 0.04;
 constexpr double kLiftHeight = 0.04;
 constexpr double kDropHeight = -0.05;
 constexpr double kCubeHalf = 0.02;  // half the edge in lift_cube.xml
+// action_rate and joint_vel weights before and after Isaac Lab's curriculum
+constexpr double kPenalty = 1e-4;
+constexpr double kCurriculumPenalty = 0.1;
 // reset ranges in the robot base frame (= world) (m)
 constexpr double kCubeLo[2] = {0.4, -0.25};
 constexpr double kCubeHi[2] = {0.6, 0.25};
@@ -185,10 +190,11 @@ class LiftCube final : public MjEnv {
     const double reach = mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site);
     const double goal = mju_dist3(cube, target_);
     const double lifted = cube[2] > kLiftHeight && IsGrasped() ? 1.0 : 0.0;
+    const double penalty = curriculum() ? kCurriculumPenalty : kPenalty;
     const double r = 1.0 * (1.0 - std::tanh(reach / 0.1)) + 15.0 * lifted +
                      16.0 * lifted * (1.0 - std::tanh(goal / 0.3)) +
                      5.0 * lifted * (1.0 - std::tanh(goal / 0.05)) -
-                     1e-4 * ActionRateL2(action(), prev_action()) - 1e-4 * JointVelL2(ids_, d);
+                     penalty * (ActionRateL2(action(), prev_action()) + JointVelL2(ids_, d));
     return r * spec().control_dt();
   }
 
@@ -213,6 +219,8 @@ class LiftCube final : public MjEnv {
     out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
     out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
     out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
+    // the action_rate term's sum: a mean policy that chatters shows it where training noise hid it
+    out.push_back({"action_rate", ActionRateL2(action(), prev_action())});
   }
 
  private:
@@ -321,6 +329,7 @@ TaskSpec LiftCubeSpec() {
   s.observation_terms = {{"joint_pos_rel", 9},   {"joint_vel", 9},   {"object_position", 3},
                          {"target_object_pose", 7}, {"last_action", 8}};
   s.action_terms = {{"arm_joint_position", 7}, {"gripper_binary", 1}};
+  s.curriculum = "action_rate and joint_vel weights -1e-4 -> -0.1 (Isaac Lab's)";
   return s;
 }
 
