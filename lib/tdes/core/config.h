@@ -126,14 +126,14 @@ inline const std::vector<std::string> kEsMethods = {
     "tdes", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta",
     "raised_cosine"};
 
-// Reads, overrides and validates a config file. Every failure is a UsageError naming
-// file:line:column and the key path (or the --set override).
 // Whether env.curriculum_env_steps has switched the task's reward curriculum on once a run has
 // used env_steps (PPO's, the count a PPO iteration starts from or a checkpoint carries).
 inline bool CurriculumActive(const Config& c, std::int64_t env_steps) {
   return c.env.curriculum_env_steps > 0 && env_steps >= c.env.curriculum_env_steps;
 }
 
+// Reads, overrides and validates a config file. Every failure is a UsageError naming
+// file:line:column and the key path (or the --set override).
 Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 // Same from YAML text; `source` stands for the file name in messages.
 Config ParseConfig(const std::string& yaml, const std::string& source,

@@ -190,11 +190,12 @@ class LiftCube final : public MjEnv {
     const double reach = mju_dist3(cube, d->site_xpos + 3 * ids_.tcp_site);
     const double goal = mju_dist3(cube, target_);
     const double lifted = cube[2] > kLiftHeight && IsGrasped() ? 1.0 : 0.0;
+    // two products, as before the curriculum existed: the same rounding, the same runs
     const double penalty = curriculum() ? kCurriculumPenalty : kPenalty;
     const double r = 1.0 * (1.0 - std::tanh(reach / 0.1)) + 15.0 * lifted +
                      16.0 * lifted * (1.0 - std::tanh(goal / 0.3)) +
                      5.0 * lifted * (1.0 - std::tanh(goal / 0.05)) -
-                     penalty * (ActionRateL2(action(), prev_action()) + JointVelL2(ids_, d));
+                     penalty * ActionRateL2(action(), prev_action()) - penalty * JointVelL2(ids_, d);
     return r * spec().control_dt();
   }
 
