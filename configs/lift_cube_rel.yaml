@@ -11,7 +11,8 @@
 # - under the -1e-4 penalties the mean policy chatters (action changes of about 0.9 per joint and
 #   step while it holds the cube at the target) and drifts off the target by the final step, where
 #   success is tested. With the curriculum from 5M seed 2 handed off at 50% mean-action success
-#   after 11.06M env steps (14.75M without).
+#   after 10.44M env steps and 19.1 minutes on 2 threads (14.75M env steps without), seed 4 after
+#   12.29M and 24.5 minutes (17.82M without).
 # Whether the grasp is found depends on the seed: of seeds 0-4 seeds 2 and 4 found it under
 # init_std 0.5; seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0
 # found it on seeds 0 and 1 (entropy 0.006) and on 1 and 3 (entropy 0.003) without the curriculum,

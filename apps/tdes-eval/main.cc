@@ -134,10 +134,11 @@ int RunPolicy(PolicyArgs a) {
   result.policy = policy_name;
   const nlohmann::json j = tdes::ToJson(result);
   if (!a.json.empty()) WriteJsonFile(a.json, j);
-  std::printf("%s %s: success %.3f (any %.3f), return %.3f +- %.3f, %lld steps, %.0f steps/s, "
+  std::printf("%s %s: success %.3f (any %.3f), return %.3f +- %.3f%s, %lld steps, %.0f steps/s, "
               "%lld unstable resets\n",
               result.task.c_str(), result.policy.c_str(), result.success_rate,
               result.success_any_rate, result.mean_return, result.std_return,
+              result.curriculum ? " (under the reward curriculum)" : "",
               static_cast<long long>(result.env_steps), result.steps_per_second,
               static_cast<long long>(result.unstable_resets));
   if (!result.diagnostics.empty()) {

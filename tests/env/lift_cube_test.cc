@@ -275,6 +275,8 @@ TEST(LiftCube, EvaluationUnderTheCurriculumChangesReturnsNotSuccess) {
   EXPECT_EQ(after.success_rate, before.success_rate);
   EXPECT_EQ(after.env_steps, before.env_steps);
   EXPECT_LT(after.mean_return, before.mean_return);
+  EXPECT_FALSE(before.curriculum);
+  EXPECT_TRUE(after.curriculum);  // the result says which reward its returns are under
 }
 
 // lift_cube_rel is lift_cube with the target minus the cube position appended: the same resets,

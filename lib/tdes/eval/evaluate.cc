@@ -109,6 +109,7 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   const double n = options.episodes;
   r.success_rate = successes / n;
   r.success_any_rate = successes_any / n;
+  r.curriculum = options.curriculum;
   double sum = 0.0;
   for (double x : returns) sum += x;
   r.mean_return = sum / n;
@@ -155,6 +156,7 @@ nlohmann::json ToJson(const EvalResult& r) {
                       {"success_any_rate", r.success_any_rate},
                       {"mean_return", r.mean_return},
                       {"std_return", r.std_return},
+                      {"curriculum", r.curriculum},
                       {"mean_length", r.mean_length},
                       {"env_steps", r.env_steps},
                       {"wall_seconds", r.wall_seconds},

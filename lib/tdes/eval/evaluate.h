@@ -63,6 +63,7 @@ struct EvalResult {
   double success_any_rate = 0.0;  // success at any step
   double mean_return = 0.0;
   double std_return = 0.0;  // sample std (ddof 1; 0 for one episode)
+  bool curriculum = false;  // the returns are under the task's reward curriculum
   double mean_length = 0.0;
   std::int64_t env_steps = 0;  // steps of the counted episodes
   double wall_seconds = 0.0;
