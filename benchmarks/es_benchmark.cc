@@ -53,7 +53,7 @@ double ProcessCpuSeconds() {
 
 Policy LiftCubeActor() {
   const TaskSpec& spec = FindTask("lift_cube").spec;
-  Policy p(spec.obs_dim, spec.action_dim, {256, 128, 64}, Activation::kElu, 1.0, false, 10.0);
+  Policy p(spec.obs_dim, spec.action_dim, {256, 128, 64}, Activation::kElu, {1.0}, false, 10.0);
   Rng rng(1);
   p.actor().Init(rng);
   return p;

@@ -145,6 +145,27 @@ TEST(Config, NoiseCorrelationIsOneValueOrOnePerActionDimension) {
             "test.yaml:3:22: ppo.noise_correlation: expected a number in [0, 1] or a list of them, got a map");
 }
 
+// ppo.init_std: the same rule, each value > 0; one value stays a scalar in the resolved config, so
+// runs from before the list existed resume against the same config JSON
+TEST(Config, InitStdIsOneValueOrOnePerActionDimension) {
+  EXPECT_EQ(ParseConfig("task: reach\n", "t.yaml").ppo.init_std, (std::vector<double>{1.0}));
+  const Config one = ParseConfig("task: reach\nppo: {init_std: 0.5}\n", "t.yaml");
+  EXPECT_EQ(one.ppo.init_std, (std::vector<double>{0.5}));
+  EXPECT_EQ(ConfigToJson(one)["ppo"]["init_std"], nlohmann::json(0.5));
+  EXPECT_NE(ConfigToYaml(one).find("  init_std: 0.5\n"), std::string::npos);
+  const Config c = ParseConfig("task: lift_cube\nppo: {init_std: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1]}\n", "t.yaml");
+  EXPECT_EQ(c.ppo.init_std, (std::vector<double>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1.0}));
+  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
+  EXPECT_EQ(OverrideConfig(one, {"ppo.init_std=[0.5,0.5,0.5,0.5,0.5,0.5,2]"}).ppo.init_std.back(), 2.0);
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  init_std: [0.5, 0.5]\n"),
+            "test.yaml:3:13: ppo.init_std: expected one value or 7 (reach's action dimension), got 2");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  init_std: [1, 1, 1, 0, 1, 1, 1]\n"),
+            "test.yaml:3:23: ppo.init_std[3]: expected a number > 0, got 0");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  init_std: []\n"),
+            "test.yaml:3:13: ppo.init_std: expected a number > 0 or a list of them, got an empty list");
+}
+
 TEST(Config, CurriculumEnvStepsNeedATaskWithACurriculum) {
   EXPECT_EQ(ParseConfig("task: lift_cube\n", "t.yaml").env.curriculum_env_steps, 0);
   const Config c = ParseConfig("task: lift_cube_rel\nenv: {curriculum_env_steps: 5e6}\n", "t.yaml");

@@ -15,7 +15,7 @@ namespace {
 
 Policy SmallReachPolicy(std::uint64_t seed) {
   const TaskSpec& spec = FindTask("reach").spec;
-  Policy p(spec.obs_dim, spec.action_dim, {16}, Activation::kElu, 1.0, false, 10.0);
+  Policy p(spec.obs_dim, spec.action_dim, {16}, Activation::kElu, {1.0}, false, 10.0);
   Rng rng(seed);
   p.actor().Init(rng);
   return p;
@@ -61,7 +61,7 @@ TEST(PolicyFitness, IdenticalForAnyThreadCountAndCountsEverySteps) {
 TEST(PolicyFitness, RanksUnderTheRewardCurriculumWhenAsked) {
   const TaskEntry& task = FindTask("lift_cube");
   const SharedModel model = LoadTaskModel(task);
-  Policy policy(task.spec.obs_dim, task.spec.action_dim, {16}, Activation::kElu, 1.0, false, 10.0);
+  Policy policy(task.spec.obs_dim, task.spec.action_dim, {16}, Activation::kElu, {1.0}, false, 10.0);
   Rng rng(5);
   policy.actor().Init(rng);
   const std::vector<double> theta = Params(policy);
@@ -106,7 +106,7 @@ TEST(PolicyFitness, CommonRandomNumbersWithinAGenerationOnly) {
 
 TEST(PolicyFitness, RejectsAPolicyOfAnotherShape) {
   ReachFixture f;
-  Policy wrong(5, 7, {4}, Activation::kElu, 1.0, false, 10.0);
+  Policy wrong(5, 7, {4}, Activation::kElu, {1.0}, false, 10.0);
   EXPECT_THROW(PolicyFitness(f.task, f.model, wrong, {}), UsageError);
   EXPECT_THROW(PolicyFitness(f.task, f.model, SmallReachPolicy(1), {.episodes_per_candidate = 0}),
                UsageError);

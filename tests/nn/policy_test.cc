@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "tdes/core/error.h"
 #include "tdes/nn/actor_critic.h"
 #include "tdes/nn/adam.h"
 #include "tdes/nn/gaussian.h"
@@ -102,12 +103,22 @@ TEST(Adam, ClipGradNorm) {
   EXPECT_DOUBLE_EQ(small[0], 0.3);
 }
 
+TEST(Policy, InitialStdIsOneForAllDimensionsOrOnePerDimension) {
+  const Policy one(3, 2, {4}, Activation::kElu, {0.5}, false, 5.0);
+  EXPECT_EQ(one.log_std(), Vector::Constant(2, std::log(0.5)));
+  const Policy each(3, 2, {4}, Activation::kElu, {0.5, 2.0}, false, 5.0);
+  EXPECT_EQ(each.log_std()[0], std::log(0.5));
+  EXPECT_EQ(each.log_std()[1], std::log(2.0));
+  EXPECT_THROW(Policy(3, 2, {4}, Activation::kElu, {0.5, 0.5, 0.5}, false, 5.0), UsageError);
+}
+
 TEST(Policy, ParametersAreTheActorVectorAndCheckpointRoundTrips) {
-  ActorCritic net(5, 2, {8, 4}, Activation::kElu, {6}, Activation::kTanh, 0.7, true, 5.0);
+  ActorCritic net(5, 2, {8, 4}, Activation::kElu, {6}, Activation::kTanh, {0.7}, true, 5.0);
   net.Init(9);
   Policy& p = net.policy();
   EXPECT_EQ(p.num_parameters(), 5 * 8 + 8 + 8 * 4 + 4 + 4 * 2 + 2);
   EXPECT_NEAR(std::exp(p.log_std()[0]), 0.7, 1e-15);
+  EXPECT_EQ(p.log_std()[1], p.log_std()[0]);
   Rng rng(2);
   RowMatrix obs(4, 5);
   for (Eigen::Index i = 0; i < obs.size(); ++i) obs.data()[i] = rng.Normal();
@@ -139,7 +150,7 @@ TEST(Policy, ParametersAreTheActorVectorAndCheckpointRoundTrips) {
 }
 
 TEST(ActorCritic, FlatTrainableVectorRoundTrips) {
-  ActorCritic net(3, 2, {4}, Activation::kElu, {4}, Activation::kElu, 1.0, false, 5.0);
+  ActorCritic net(3, 2, {4}, Activation::kElu, {4}, Activation::kElu, {1.0}, false, 5.0);
   net.Init(1);
   Vector flat;
   net.GatherTrainable(flat);

@@ -40,7 +40,7 @@ PpoBatch MakeBatch(const ActorCritic& net, Rng& rng, int m) {
 class PpoLossGradient : public ::testing::TestWithParam<bool> {};
 
 TEST_P(PpoLossGradient, MatchesCentralFiniteDifferences) {
-  ActorCritic net(4, 3, {6, 5}, Activation::kElu, {7}, Activation::kTanh, 0.6, false, 5.0);
+  ActorCritic net(4, 3, {6, 5}, Activation::kElu, {7}, Activation::kTanh, {0.6}, false, 5.0);
   net.Init(17);
   Rng rng(23);
   const PpoBatch batch = MakeBatch(net, rng, 24);
@@ -82,7 +82,7 @@ INSTANTIATE_TEST_SUITE_P(ValueClip, PpoLossGradient, ::testing::Values(true, fal
                          [](const auto& info) { return info.param ? "clipped" : "unclipped"; });
 
 TEST(PpoLoss, EqualPoliciesGiveMinusMeanAdvantageAndZeroKl) {
-  ActorCritic net(3, 2, {4}, Activation::kElu, {4}, Activation::kElu, 1.0, false, 5.0);
+  ActorCritic net(3, 2, {4}, Activation::kElu, {4}, Activation::kElu, {1.0}, false, 5.0);
   net.Init(3);
   Rng rng(4);
   PpoBatch b = MakeBatch(net, rng, 10);

@@ -18,7 +18,7 @@ Config SmallReach(int num_envs = 8) {
   c.ppo.epochs = 2;
   c.ppo.minibatches = 2;
   c.ppo.learning_rate = 1e-3;
-  c.ppo.init_std = 0.5;
+  c.ppo.init_std = {0.5};
   c.ppo.actor.hidden = {32, 32};
   c.ppo.critic.hidden = {32, 32};
   c.seed = 3;
@@ -216,7 +216,7 @@ TEST(PpoTrainer, ImprovesReachReturnInAShortRun) {
   Config c = SmallReach(32);
   c.ppo.epochs = 5;
   c.ppo.minibatches = 4;
-  c.ppo.init_std = 0.3;
+  c.ppo.init_std = {0.3};
   c.ppo.desired_kl = 0.05;
   c.ppo.entropy_coef = 0.0;
   PpoTrainer t(c, 2, 0);

@@ -142,6 +142,21 @@ double HalfOpenUnit(const Ctx& ctx, const YAML::Node& n, const std::string& path
   Require(ctx, n, path, x > 0.0 && x <= 1.0, "a number in (0, 1]", Num(x));
   return x;
 }
+// one number for every action dimension or a list of one per dimension (ReadConfig checks the
+// length against the task's action dimension once the task is known); [] reads as empty
+std::vector<double> PerDimension(const Ctx& ctx, const YAML::Node& n, const std::string& path,
+                                 double (*read)(const Ctx&, const YAML::Node&, const std::string&),
+                                 const std::string& expected) {
+  std::vector<double> v;
+  if (n.IsScalar()) {
+    v.push_back(read(ctx, n, path));
+  } else if (n.IsSequence()) {
+    for (std::size_t k = 0; k < n.size(); ++k) v.push_back(read(ctx, n[k], path + "[" + std::to_string(k) + "]"));
+  } else {
+    ctx.Fail(n, path, "expected " + expected + " or a list of them, got " + Shown(n));
+  }
+  return v;
+}
 int IntAtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
                std::int64_t hi = std::numeric_limits<int>::max()) {
   const std::int64_t x = ReadInt(ctx, n, path);
@@ -200,7 +215,8 @@ void ReadNet(const Ctx& ctx, const YAML::Node& node, const std::string& path, Ne
 Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   Config c;
   YAML::Node task_node;
-  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, noise_correlation_node, curriculum_node;
+  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, init_std_node, noise_correlation_node,
+      curriculum_node;
   Section(
       ctx, root, "",
       {{"task",
@@ -283,19 +299,15 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"epochs", [&](const YAML::Node& v, const std::string& q) { o.epochs = IntAtLeast(ctx, v, q, 1, 1000); }},
                {"minibatches", [&](const YAML::Node& v, const std::string& q) { o.minibatches = IntAtLeast(ctx, v, q, 1); minibatch_node = v; }},
                {"max_grad_norm", [&](const YAML::Node& v, const std::string& q) { o.max_grad_norm = Positive(ctx, v, q); }},
-               {"init_std", [&](const YAML::Node& v, const std::string& q) { o.init_std = Positive(ctx, v, q); }},
+               {"init_std",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.init_std = PerDimension(ctx, v, q, Positive, "a number > 0");
+                  if (o.init_std.empty()) ctx.Fail(v, q, "expected a number > 0 or a list of them, got an empty list");
+                  init_std_node = v;
+                }},
                {"noise_correlation",
                 [&](const YAML::Node& v, const std::string& q) {
-                  o.noise_correlation.clear();
-                  if (v.IsScalar()) {
-                    o.noise_correlation.push_back(Unit(ctx, v, q));
-                  } else if (v.IsSequence()) {
-                    for (std::size_t k = 0; k < v.size(); ++k) {
-                      o.noise_correlation.push_back(Unit(ctx, v[k], q + "[" + std::to_string(k) + "]"));
-                    }
-                  } else {
-                    ctx.Fail(v, q, "expected a number in [0, 1] or a list of them, got " + Shown(v));
-                  }
+                  o.noise_correlation = PerDimension(ctx, v, q, Unit, "a number in [0, 1]");
                   noise_correlation_node = v;
                 }},
                {"normalize_observations", [&](const YAML::Node& v, const std::string& q) { o.normalize_observations = ReadBool(ctx, v, q); }},
@@ -362,13 +374,16 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
              "expected 0: task '" + c.task + "' has no reward curriculum (tasks with one: " + with +
                  "), got " + std::to_string(c.env.curriculum_env_steps));
   }
-  const std::size_t n_rho = c.ppo.noise_correlation.size();
-  const int action_dim = spec.action_dim;
-  if (n_rho > 1 && n_rho != static_cast<std::size_t>(action_dim)) {
-    ctx.Fail(noise_correlation_node, "ppo.noise_correlation",
-             "expected one value or " + std::to_string(action_dim) + " (" + c.task +
-                 "'s action dimension), got " + std::to_string(n_rho));
-  }
+  const auto check_per_dimension = [&](const std::vector<double>& v, const YAML::Node& node,
+                                       const std::string& path) {
+    if (v.size() > 1 && v.size() != static_cast<std::size_t>(spec.action_dim)) {
+      ctx.Fail(node, path,
+               "expected one value or " + std::to_string(spec.action_dim) + " (" + c.task +
+                   "'s action dimension), got " + std::to_string(v.size()));
+    }
+  };
+  check_per_dimension(c.ppo.init_std, init_std_node, "ppo.init_std");
+  check_per_dimension(c.ppo.noise_correlation, noise_correlation_node, "ppo.noise_correlation");
   if (c.es.sigma_min > c.es.sigma) {
     ctx.Fail(sigma_min_node ? sigma_min_node : root, "es.sigma_min",
              "expected at most es.sigma = " + Num(c.es.sigma) + ", got " + Num(c.es.sigma_min));
@@ -496,7 +511,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "epochs", std::to_string(p.epochs));
   Line(o, 2, "minibatches", std::to_string(p.minibatches));
   Line(o, 2, "max_grad_norm", Num(p.max_grad_norm));
-  Line(o, 2, "init_std", Num(p.init_std));
+  Line(o, 2, "init_std", p.init_std.size() == 1 ? Num(p.init_std[0]) : List(p.init_std));
   Line(o, 2, "noise_correlation", List(p.noise_correlation));
   Line(o, 2, "normalize_observations", Bool(p.normalize_observations));
   Line(o, 2, "obs_clip", Num(p.obs_clip));
@@ -566,7 +581,7 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"epochs", p.epochs},
         {"minibatches", p.minibatches},
         {"max_grad_norm", p.max_grad_norm},
-        {"init_std", p.init_std},
+        {"init_std", p.init_std.size() == 1 ? nlohmann::json(p.init_std[0]) : nlohmann::json(p.init_std)},
         {"noise_correlation", p.noise_correlation},
         {"normalize_observations", p.normalize_observations},
         {"obs_clip", p.obs_clip},

@@ -68,7 +68,9 @@ struct PpoConfig {
   int epochs = 5;
   int minibatches = 4;
   double max_grad_norm = 1.0;
-  double init_std = 1.0;
+  // initial action std, one value for every action dimension or one per dimension (the learned
+  // log-std starts at its log)
+  std::vector<double> init_std = {1.0};
   // AR(1) correlation of the action noise from one control step to the next, per action dimension
   // (one value: every dimension); empty = 0, PPO's independent noise (rl/action_noise.h)
   std::vector<double> noise_correlation;

@@ -15,7 +15,7 @@ class ActorCritic {
   ActorCritic() = default;
   ActorCritic(int obs_dim, int action_dim, const std::vector<int>& actor_hidden,
               Activation actor_act, const std::vector<int>& critic_hidden, Activation critic_act,
-              double init_std, bool normalize_observations, double obs_clip);
+              const std::vector<double>& init_std, bool normalize_observations, double obs_clip);
 
   // actor and critic from their own streams of the run seed (kNetworkInit, index 0 and 1)
   void Init(std::uint64_t seed);

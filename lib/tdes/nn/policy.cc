@@ -7,13 +7,18 @@
 namespace tdes {
 
 Policy::Policy(int obs_dim, int action_dim, const std::vector<int>& hidden, Activation act,
-               double init_std, bool normalize_observations, double obs_clip)
+               const std::vector<double>& init_std, bool normalize_observations, double obs_clip)
     : normalizer_(obs_dim, normalize_observations, obs_clip) {
   std::vector<int> sizes = {obs_dim};
   sizes.insert(sizes.end(), hidden.begin(), hidden.end());
   sizes.push_back(action_dim);
   actor_ = Mlp(std::move(sizes), act);
-  log_std_ = Vector::Constant(action_dim, std::log(init_std));
+  if (init_std.size() != 1 && init_std.size() != static_cast<std::size_t>(action_dim)) {
+    throw UsageError("ppo.init_std: expected 1 or " + std::to_string(action_dim) +
+                     " values (the action dimension), got " + std::to_string(init_std.size()));
+  }
+  log_std_.resize(action_dim);
+  for (int j = 0; j < action_dim; ++j) log_std_[j] = std::log(init_std[init_std.size() == 1 ? 0 : j]);
 }
 
 void Policy::Act(const RowMatrix& raw_obs, RowMatrix& actions, PolicyBuffers& ws) const {
@@ -53,7 +58,7 @@ Policy PolicyFromCheckpoint(const Checkpoint& c) {
   const std::vector<int>& sizes = c.actor.sizes;
   if (sizes.size() < 2) throw UsageError("checkpoint actor has no layers");
   Policy p(c.obs_dim, c.action_dim, std::vector<int>(sizes.begin() + 1, sizes.end() - 1),
-           ParseActivation(c.actor.activation), 1.0, c.normalizer.enabled, c.normalizer.clip);
+           ParseActivation(c.actor.activation), {1.0}, c.normalizer.enabled, c.normalizer.clip);
   p.parameters() = Eigen::Map<const Vector>(c.actor.params.data(), c.actor.params.size());
   p.log_std() = Eigen::Map<const Vector>(c.log_std.data(), c.log_std.size());
   p.normalizer().SetState(Eigen::Map<const Vector>(c.normalizer.mean.data(), c.obs_dim),

@@ -22,7 +22,7 @@ class Policy {
  public:
   Policy() = default;
   Policy(int obs_dim, int action_dim, const std::vector<int>& hidden, Activation act,
-         double init_std, bool normalize_observations, double obs_clip);
+         const std::vector<double>& init_std, bool normalize_observations, double obs_clip);
 
   int obs_dim() const { return actor_.in_dim(); }
   int action_dim() const { return actor_.out_dim(); }
