@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -19,9 +20,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr int kEvalEpisodes = 1000;
+
+// standard error of a mean over kEvalEpisodes episodes from its sample std
+double StdError(double sample_std) { return sample_std / std::sqrt(double(kEvalEpisodes)); }
+double BinomialStdError(double p) { return std::sqrt(p * (1.0 - p) / kEvalEpisodes); }
+
 EvalResult MeanActionEval(const fs::path& checkpoint, const Config& cfg) {
   const TaskEntry& task = FindTask("reach");
-  const EvalOptions eo{.episodes = 200, .seed = cfg.eval.seed, .threads = 2};
+  const EvalOptions eo{.episodes = kEvalEpisodes, .seed = cfg.eval.seed, .threads = 2};
   return EvaluateMeanActions(task, LoadTaskModel(task), PolicyFromCheckpoint(LoadCheckpoint(checkpoint)),
                              eo);
 }
@@ -51,17 +58,23 @@ TEST(EsLong, TdesImprovesAnUndertrainedReachPpoPolicy) {
 
   const EvalResult before = MeanActionEval(ppo.checkpoint, cfg);
   const EvalResult after = MeanActionEval(es.checkpoint, cfg);
-  std::printf("reach mean-action eval, 200 episodes: PPO at %lld steps: success %.3f, return %.3f; "
-              "after TD-ES (%lld generations, %lld steps): success %.3f, return %.3f\n",
-              static_cast<long long>(ppo.ppo_env_steps), before.success_rate, before.mean_return,
-              static_cast<long long>(es.generations), static_cast<long long>(es.es_env_steps),
-              after.success_rate, after.mean_return);
+  std::printf("reach mean-action eval, %d episodes: PPO at %lld steps: success %.3f, return %.3f +- %.3f; "
+              "after TD-ES (%lld generations, %lld steps): success %.3f, return %.3f +- %.3f\n",
+              kEvalEpisodes, static_cast<long long>(ppo.ppo_env_steps), before.success_rate,
+              before.mean_return, before.std_return, static_cast<long long>(es.generations),
+              static_cast<long long>(es.es_env_steps), after.success_rate, after.mean_return,
+              after.std_return);
   RecordProperty("success_before", std::to_string(before.success_rate));
   RecordProperty("success_after", std::to_string(after.success_rate));
-  // the same 200 eval episodes before and after (common random numbers): the refined policy earns
-  // more (ES's objective; about +0.1 after 20 generations in trial runs) and succeeds no less often
-  EXPECT_GE(after.mean_return, before.mean_return + 0.05);
-  EXPECT_GE(after.success_rate, before.success_rate);
+  // The same eval episodes before and after (common random numbers). The refined policy earns
+  // more, ES's objective, by more than two standard errors of the difference (computed as if the
+  // two evaluations were independent, which overstates it: they share their episodes), and its
+  // success rate, which ES does not optimize and which sits near 5% here, is not lower by more
+  // than two binomial standard errors.
+  const double return_se = std::hypot(StdError(before.std_return), StdError(after.std_return));
+  EXPECT_GT(after.mean_return - before.mean_return, 2.0 * return_se);
+  const double success_se = std::hypot(BinomialStdError(before.success_rate), BinomialStdError(after.success_rate));
+  EXPECT_GT(after.success_rate - before.success_rate, -2.0 * success_se);
   fs::remove_all(root);
 }
 
