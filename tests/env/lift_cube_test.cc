@@ -221,6 +221,32 @@ TEST(LiftCube, CubeInTheAirButNotGraspedEarnsNoLiftingReward) {
   }
 }
 
+// The fingers move as fast as the servo drives them (Isaac Lab's finger PD), not at a 0.2 m/s
+// rate limit: from open (0.04 m per finger) one close command moves them more than the 4 mm a
+// rate-limited step would, and two get past a 4 cm cube's faces (0.02 m per finger), so
+// exploration noise that closes the hand for a couple of steps can find the grasp
+TEST(LiftCube, GripperClosesInTwoStepsAndReopens) {
+  const TaskEntry& task = FindTask("lift_cube");
+  auto env = task.make(LoadTaskModel(task));
+  env->Seed(4);
+  env->Reset();
+  const mjData* d = env->data();
+  const PandaIds ids(env->model());
+  const auto finger = [&] { return 0.5 * FingerOpening(ids, d); };
+  ASSERT_NEAR(finger(), 0.04, 1e-3);
+  const double close[8] = {0, 0, 0, 0, 0, 0, 0, -1.0};
+  const double open[8] = {0, 0, 0, 0, 0, 0, 0, 1.0};
+  env->Step(close);
+  EXPECT_LT(finger(), 0.04 - 0.008) << "one close command";
+  env->Step(close);
+  EXPECT_LT(finger(), 0.02) << "two close commands";
+  for (int t = 0; t < 3; ++t) env->Step(close);
+  ASSERT_LT(finger(), 0.01) << "closed";
+  // reopening past a cube's faces takes three steps (at 0.2 m/s: five)
+  for (int t = 0; t < 3; ++t) env->Step(open);
+  EXPECT_GT(finger(), 0.025) << "three open commands";
+}
+
 TEST(LiftCube, ZeroPolicyFails) {
   const TaskEntry& task = FindTask("lift_cube");
   const EvalOptions options{.episodes = 50, .seed = 2024, .threads = 2};

@@ -12,8 +12,8 @@
 // about 0.1 m/s) and the servo then squeezes up to its force limit once the pads touch. The only
 // state is the servo's ctrl in mjData, so a reset starts from the keyframe's ctrl; the binary
 // target is rewritten from the action before every step. With physics_dt 0 the ctrl jumps to the
-// target (the original behaviour, still used by the scenes that slow the fingers with a
-// tendon damper instead).
+// target and the servo's force limit and damping set the finger speed (lift_cube: about 0.7 m/s,
+// as Isaac Lab's finger PD, whose velocity limit PhysX need not enforce).
 //
 // Joint velocity limit (optional, LimitJointVelocity): a servo swings a joint toward a far target
 // at up to kp/kv x the error in rad/s (kp/kv = 3-12 /s in the scenes), several times Franka's

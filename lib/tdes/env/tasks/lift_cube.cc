@@ -63,7 +63,7 @@ constexpr double kDescendStep = 0.005;
 constexpr double kCarryStep = 0.008;
 constexpr double kRotationStep = 0.06;  // rad per policy step
 constexpr double kJointStep = 0.04;     // rad per policy step (2 rad/s, under the FCI limits)
-constexpr int kMinCloseSteps = 15;  // the rate-limited gripper needs about 10 steps to close
+constexpr int kMinCloseSteps = 15;  // then waits for the fingers to stop (kFingersStill)
 constexpr int kLiftRampSteps = 25;  // the carry speed ramps up over 0.5 s: a gentle lift
 constexpr int kMaxCloseSteps = 40;
 constexpr double kFingersStill = 0.005;  // m/s
@@ -78,7 +78,11 @@ class LiftCube final : public MjEnv {
       : MjEnv(std::move(model), observe_goal_offset ? LiftCubeRelSpec() : LiftCubeSpec()),
         observe_goal_offset_(observe_goal_offset),
         ids_(this->model()),
-        control_(ids_, kActionScale, /*has_gripper=*/true, spec().physics_dt),
+        // no gripper rate limit: the servo (70 N, kv 100) closes the fingers at up to about
+        // 0.7 m/s, as Isaac Lab's finger PD does. At 0.2 m/s a close took 5 unbroken close commands
+        // to reach the cube, which PPO's per-step noise almost never gave: 3 seeds of 5 never
+        // grasped (docs/results.md, session 16)
+        control_(ids_, kActionScale, /*has_gripper=*/true),
         cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT,
                                                         "cube_joint")]),
         cube_body_(RequireId(this->model(), mjOBJ_BODY, "cube")),
