@@ -13,10 +13,10 @@
 #   success is tested. With the curriculum from 5M seed 2 handed off at 50% mean-action success
 #   after 10.44M env steps and 19.1 minutes on 2 threads (14.75M env steps without), seed 4 after
 #   12.29M and 24.5 minutes (17.82M without).
-# Whether the grasp is found depends on the seed: of seeds 0-4 seeds 2 and 4 found it under
-# init_std 0.5; seeds 0, 1 and 3 never closed the gripper on the cube. Isaac Lab's init_std 1.0
-# found it on seeds 0 and 1 (entropy 0.006) and on 1 and 3 (entropy 0.003) without the curriculum,
-# but then learned the target slowly (sessions 13-14).
+# Those figures predate session 16, when the gripper was rate limited to 0.2 m/s and only seeds 2
+# and 4 of 0-4 found the grasp. Without the limit (the servo closes the fingers in two steps, as
+# Isaac Lab's finger PD does) all five found it by 2-4M env steps; seeds 2, 1 and 0 handed off at
+# 50% after 8.60M, 9.83M and 13.52M env steps (docs/results.md, session 16).
 task: lift_cube_rel
 seed: 0
 threads: 0
