@@ -15,8 +15,10 @@
 #   12.29M and 24.5 minutes (17.82M without).
 # Those figures predate session 16, when the gripper was rate limited to 0.2 m/s and only seeds 2
 # and 4 of 0-4 found the grasp. Without the limit (the servo closes the fingers in two steps, as
-# Isaac Lab's finger PD does) all five found it by 2-4M env steps; seeds 2, 1 and 0 handed off at
-# 50% after 8.60M, 9.83M and 13.52M env steps (docs/results.md, session 16).
+# Isaac Lab's finger PD does) all five found it by 2-4M env steps; alone on 2 threads seeds 2, 1,
+# 4 and 0 handed off at 50% after 15.8, 16.6, 19.1 and 26.4 minutes (8.60M, 9.83M, 9.83M and
+# 13.52M env steps); seed 3's mean policy chatters and was at 15% at the cap (docs/results.md,
+# session 17).
 task: lift_cube_rel
 seed: 0
 threads: 0
