@@ -198,6 +198,10 @@ TEST(LiftCube, DiagnosticsShowTheExpertCarryingTheCubeWithTheGripperClosed) {
   EXPECT_NEAR(Find(r, "cube_height_m").min, 0.02, 0.002);    // it starts resting on the table
   EXPECT_LT(Find(r, "finger_opening_m").final_mean, 0.045);  // closed on the 4 cm cube
   EXPECT_LT(Find(r, "arm_speed_ratio").max, 1.2);
+  // the expert's gripper command is +1 then -1 once (a change of 2, squared) and then held
+  EXPECT_EQ(Find(r, "gripper_action_rate").max, 4.0);
+  EXPECT_EQ(Find(r, "gripper_action_rate").final_mean, 0.0);
+  EXPECT_GE(Find(r, "action_rate").max, Find(r, "gripper_action_rate").max);
 }
 
 // batting and open-hand carries: a cube in the air earns the lifting terms only while grasped
