@@ -227,8 +227,8 @@ class LiftCube final : public MjEnv {
     // the action_rate term's sum: a mean policy that chatters shows it where training noise hid it
     out.push_back({"action_rate", ActionRateL2(action(), prev_action())});
     // its gripper part: the raw gripper output can swing on one side of 0 with no physical effect
-    const double gripper_change = action()[PandaIds::kArmJoints] - prev_action()[PandaIds::kArmJoints];
-    out.push_back({"gripper_action_rate", gripper_change * gripper_change});
+    out.push_back({"gripper_action_rate", ActionRateL2(action().subspan(PandaIds::kArmJoints, 1),
+                                                       prev_action().subspan(PandaIds::kArmJoints, 1))});
   }
 
  private:
