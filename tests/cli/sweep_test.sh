@@ -94,6 +94,22 @@ out = Path(sys.argv[1])
 assert {r["eval_seed"] for r in csv.DictReader(open(out / "results.csv"))} == {"7"}
 assert json.load(open(out / "reach/seed1/pretrain/handoff-eval.json"))["seed"] == 7
 PY
+# --select: one rule for every arm, recorded per row; the PPO arm needs its periodic evaluation
+"$src/scripts/sweep" --tasks reach --seeds 0 --methods ppo,tdes --configs "$tmp/configs" \
+  --out "$tmp/selected" --build "$build" -j 2 --threads 1 --select best_validation \
+  --set ppo.eval_every=2 > "$tmp/selected.log" 2>&1 || { cat "$tmp/selected.log"; fail "--select sweep failed"; }
+/usr/bin/python3 - "$tmp/selected" "$tmp/study" <<'PY' || fail "--select not applied or not recorded"
+import csv, json, sys
+from pathlib import Path
+out, plain = Path(sys.argv[1]), Path(sys.argv[2])
+rows = list(csv.DictReader(open(out / "results.csv")))
+assert {r["select"] for r in rows} == {"best_validation"}, rows
+assert {r["select"] for r in csv.DictReader(open(plain / "results.csv"))} == {"last"}
+for m in ("ppo", "tdes"):
+    summary = json.load(open(out / "reach/seed0" / m / "summary.json"))
+    assert summary["select"]["rule"] == "best_validation", summary
+    assert (out / "reach/seed0" / m / "checkpoints/best.ckpt").exists()
+PY
 # seed first: on one worker, seed 0's arms run before seed 1's pretraining (a sweep stopped early
 # leaves whole seeds); first-in first-out would pretrain every seed first
 "$src/scripts/sweep" --tasks reach --seeds 0-1 --methods gaussian --configs "$tmp/configs" \

@@ -40,7 +40,7 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
             "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_start, "
             "entropy_decay_steps, entropy_coef_final, value_coef, epochs, "
             "minibatches, max_grad_norm, init_std, noise_correlation, normalize_observations, obs_clip, actor, critic, "
-            "checkpoint_every, eval_every)");
+            "checkpoint_every, eval_every, select)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
@@ -89,6 +89,37 @@ TEST(Config, EsRules) {
   for (const auto& m : kEsMethods) {
     EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;
   }
+}
+
+TEST(Config, FitnessSelectionAndEvalPlateau) {
+  EXPECT_EQ(ParseConfig("task: reach\n", "t").es.fitness, "discounted_return");
+  EXPECT_EQ(ParseConfig("task: reach\nes: {fitness: success}\n", "t").es.fitness, "success");
+  EXPECT_NE(ErrorOf("task: reach\nes: {fitness: reward}\n")
+                .find("expected one of discounted_return, return, success"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nes: {select: best}\n").find("expected one of last, best_validation"),
+            std::string::npos);
+  // selection reads the periodic evaluations: without them it is refused, naming the key
+  EXPECT_NE(ErrorOf("task: reach\nes: {select: best_validation, eval_every: 0}\n")
+                .find("es.select: best_validation selects among the center evaluations: set es.eval_every > 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\nppo: {select: best_validation}\n")
+                .find("ppo.select: best_validation selects among the periodic evaluations: set ppo.eval_every > 0"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("task: reach\nppo: {select: best_validation, eval_every: 10}\n"), "");
+  EXPECT_NE(ErrorOf("task: reach\nbudget: {handoff: {plateau_env_steps: -1}}\n")
+                .find("budget.handoff.plateau_env_steps"),
+            std::string::npos);
+  const Config c = ParseConfig(
+      "task: reach\nbudget: {handoff: {plateau_env_steps: 500000, plateau_margin_se: 1.5}}\n"
+      "ppo: {eval_every: 5, select: best_validation}\nes: {fitness: return, select: best_validation}\n",
+      "t");
+  const Config back = ParseConfig(ConfigToYaml(c), "t");
+  EXPECT_EQ(back.budget.handoff.plateau_env_steps, 500000);
+  EXPECT_EQ(back.budget.handoff.plateau_margin_se, 1.5);
+  EXPECT_EQ(back.ppo.select, "best_validation");
+  EXPECT_EQ(back.es.fitness, "return");
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "j")), ConfigToJson(c));
 }
 
 TEST(Config, MinibatchesCannotExceedTheBatch) {

@@ -75,6 +75,40 @@ TEST(PolicyFitness, RanksUnderTheRewardCurriculumWhenAsked) {
   EXPECT_LT(ret[1], ret[0]);
 }
 
+// es.fitness: the discounted return, the undiscounted return, or success with a return tie-break
+TEST(PolicyFitness, FitnessKinds) {
+  ReachFixture f;
+  const Policy policy = SmallReachPolicy(7);
+  const std::vector<double> theta = Params(policy);
+  const NoiseGenerator noise(4, PerturbationLaw(LawKind::kTriangular));
+  const Population pop{&noise, 0, theta, 0.05, 3};
+  const int episodes = 2;
+  const auto fitness_of = [&](FitnessKind kind, double gamma) {
+    PolicyFitness fitness(f.task, f.model, policy,
+                          {.kind = kind, .episodes_per_candidate = episodes, .gamma = gamma,
+                           .seed = 9, .threads = 2});
+    std::vector<double> out(6);
+    fitness.Evaluate(pop, 0, 6, out);
+    return out;
+  };
+  const std::vector<double> discounted = fitness_of(FitnessKind::kDiscountedReturn, 0.99);
+  const std::vector<double> undiscounted = fitness_of(FitnessKind::kReturn, 0.99);
+  EXPECT_EQ(undiscounted, fitness_of(FitnessKind::kDiscountedReturn, 1.0));  // gamma ignored
+  EXPECT_NE(undiscounted, discounted);
+  const std::vector<double> success = fitness_of(FitnessKind::kSuccess, 0.99);
+  constexpr double kPi = 3.14159265358979323846;
+  for (int c = 0; c < 6; ++c) {
+    // whole successes in steps of 1 / episodes, then a tie-break below half a step
+    const double wins = std::floor(success[c] * episodes);
+    const double tie = success[c] - wins / episodes;
+    EXPECT_GT(tie, 0.0);
+    EXPECT_LT(tie, 0.5 / episodes);
+    EXPECT_NEAR(tie, (0.5 + std::atan(undiscounted[c]) / kPi) / (2.0 * episodes), 1e-12) << c;
+  }
+  EXPECT_EQ(ParseFitnessKind("success"), FitnessKind::kSuccess);
+  EXPECT_THROW(ParseFitnessKind("returns"), UsageError);
+}
+
 TEST(PolicyFitness, PairItemsScoreEachCandidateAndOddRanges) {
   ReachFixture f;
   const Policy policy = SmallReachPolicy(3);

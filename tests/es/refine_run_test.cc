@@ -7,6 +7,9 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
@@ -80,6 +83,66 @@ TEST(RunRefinement, CheckpointHoldsTheScheduledLearningRate) {
   // one generation decayed sigma, and the rate the resumed run would step with follows it
   EXPECT_DOUBLE_EQ(ck.schedule.sigma, c.es.sigma * c.es.sigma_decay);
   EXPECT_DOUBLE_EQ(ck.schedule.learning_rate, c.es.learning_rate * c.es.sigma_decay);
+}
+
+std::vector<double> Actor(const fs::path& ckpt) { return LoadCheckpoint(ckpt).actor.params; }
+
+// es.select = best_validation: the starting center competes, so a refinement that only makes
+// the policy worse returns the parent's actor
+TEST(RunRefinement, SelectBestValidationNeverReturnsWorseThanTheParent) {
+  Config c = Tiny();
+  c.es.select = "best_validation";
+  c.es.eval_every = 1;
+  c.eval.episodes = 4;
+  c.es.learning_rate = 5.0;  // steps of hundreds of units per coordinate: every update wrecks it
+  const fs::path from = Pretrain("pre_select");
+  const fs::path es = Fresh("es_select");
+  RefineOptions r = OneGeneration(c, from, es);
+  r.stop_requested = nullptr;
+  const RefineResult result = RunRefinement(r);
+  ASSERT_EQ(result.generations, 4);
+  std::ifstream in(es / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  EXPECT_EQ(summary["select"]["rule"], "best_validation");
+  EXPECT_EQ(summary["select"]["generation"].get<std::int64_t>(), 0);
+  EXPECT_EQ(Actor(es / "checkpoints/final.ckpt"), Actor(from));
+  EXPECT_NE(Actor(es / "checkpoints/latest.ckpt"), Actor(from));  // the last center moved away
+  EXPECT_EQ(Bytes(es / "checkpoints/final.ckpt"), Bytes(es / "checkpoints/best.ckpt"));
+  // the validation score the summary names is the parent's own
+  EXPECT_LT(summary["center_return"].get<double>(), summary["select"]["validation_return"].get<double>());
+
+  // select = last keeps the last center
+  c.es.select = "last";
+  const fs::path last = Fresh("es_select_last");
+  RefineOptions l = OneGeneration(c, from, last);
+  l.stop_requested = nullptr;
+  RunRefinement(l);
+  EXPECT_EQ(Actor(last / "checkpoints/final.ckpt"), Actor(last / "checkpoints/latest.ckpt"));
+  EXPECT_EQ(Actor(last / "checkpoints/final.ckpt"), Actor(es / "checkpoints/latest.ckpt"));
+  EXPECT_FALSE(fs::exists(last / "checkpoints/best.ckpt"));
+}
+
+// the best-so-far record travels in the checkpoint: an interrupted and resumed run selects the
+// same center as an uninterrupted one
+TEST(RunRefinement, SelectionSurvivesResume) {
+  Config c = Tiny();
+  c.es.select = "best_validation";
+  c.es.eval_every = 1;
+  c.eval.episodes = 4;
+  c.es.learning_rate = 5.0;
+  const fs::path from = Pretrain("pre_select_resume");
+  const fs::path whole = Fresh("es_select_whole");
+  RefineOptions w = OneGeneration(c, from, whole);
+  w.stop_requested = nullptr;
+  RunRefinement(w);
+  const fs::path parts = Fresh("es_select_parts");
+  ASSERT_TRUE(RunRefinement(OneGeneration(c, from, parts)).interrupted);
+  RefineOptions rest = OneGeneration(c, from, parts);
+  rest.resume = true;
+  rest.stop_requested = nullptr;
+  RunRefinement(rest);
+  EXPECT_EQ(Actor(parts / "checkpoints/final.ckpt"), Actor(whole / "checkpoints/final.ckpt"));
+  EXPECT_EQ(Actor(parts / "checkpoints/final.ckpt"), Actor(from));
 }
 
 TEST(RunRefinement, ResumeRefusesACheckpointOfAnotherInstructionSet) {

@@ -241,6 +241,24 @@ TEST(RunTraining, EvalSuccessHandoffNeedsThePeriodicEvaluation) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(RunTraining, EvalPlateauHandoffNeedsThePeriodicEvaluation) {
+  Config c = Tiny();
+  c.budget.handoff.enabled = true;
+  c.budget.handoff.plateau_env_steps = 1000;
+  const fs::path out = Fresh("eval_plateau_without_eval");
+  EXPECT_THROW(Train(c, out), UsageError);
+  EXPECT_FALSE(fs::exists(out));
+  // with the evaluation every iteration and a window of two iterations' steps, PPO hands off
+  // two iterations after its last clear gain (or at its cap)
+  c.ppo.eval_every = 1;
+  c.eval.episodes = 2;
+  c.budget.handoff.success_rate = 0.0;
+  c.budget.handoff.plateau_env_steps = 2 * 8 * 24;
+  const TrainResult r = Train(c, Fresh("eval_plateau"));
+  EXPECT_TRUE(r.reason == StopReason::kEvalPlateau || r.reason == StopReason::kMaxFraction)
+      << StopReasonName(r.reason);
+}
+
 TEST(RunTraining, PeriodicEvaluationFeedsTheHandoffAndTheCheckpoint) {
   Config c = Tiny();
   c.budget.handoff.enabled = true;
@@ -314,9 +332,9 @@ TEST(HandoffTracker, SuccessWindowAndPlateau) {
   HandoffTracker e(b);
   EXPECT_TRUE(std::isnan(e.eval_success()));
   EXPECT_EQ(e.Check(0, 100), StopReason::kNone);
-  e.ObserveEval(0.49);
+  e.ObserveEval(0.49, 0, 100);
   EXPECT_EQ(e.Check(0, 100), StopReason::kNone);
-  e.ObserveEval(0.5);
+  e.ObserveEval(0.5, 0, 100);
   EXPECT_EQ(e.Check(0, 100), StopReason::kEvalSuccess);
   HandoffTracker e2(b);
   e2.FromJson(e.ToJson());
@@ -328,7 +346,7 @@ TEST(HandoffTracker, SuccessWindowAndPlateau) {
   EXPECT_TRUE(std::isnan(e2.eval_success()));
   b.handoff.eval_success_rate = 0.0;  // off
   HandoffTracker e3(b);
-  e3.ObserveEval(1.0);
+  e3.ObserveEval(1.0, 0, 100);
   EXPECT_EQ(e3.Check(0, 100), StopReason::kNone);
 
   b.handoff.enabled = false;
@@ -336,6 +354,70 @@ TEST(HandoffTracker, SuccessWindowAndPlateau) {
   EXPECT_EQ(off.ppo_budget(), 1000);
   EXPECT_EQ(off.Check(900, 100), StopReason::kNone);
   EXPECT_EQ(off.Check(901, 100), StopReason::kBudget);
+}
+
+// budget.handoff.plateau_env_steps: no evaluation beat the best by the margin for a window
+TEST(HandoffTracker, EvalPlateauWaitsForAClearGain) {
+  BudgetConfig b;
+  b.total_env_steps = 100000;
+  b.handoff.success_rate = 0.0;
+  b.handoff.max_fraction = 1.0;
+  b.handoff.plateau_env_steps = 1000;
+  b.handoff.plateau_margin_se = 2.0;
+  HandoffTracker h(b);
+  EXPECT_EQ(h.Check(5000, 10), StopReason::kNone);  // nothing before the first evaluation
+  h.ObserveEval(0.5, 1000, 100);  // best 0.5; 2 SE = 0.1
+  EXPECT_EQ(h.Check(1999, 10), StopReason::kNone);
+  EXPECT_EQ(h.Check(2000, 10), StopReason::kEvalPlateau);
+  h.ObserveEval(0.55, 1500, 100);  // within the margin: the clock runs on, the bar rises
+  EXPECT_EQ(h.eval_best(), 0.55);
+  EXPECT_EQ(h.eval_best_env_steps(), 1000);
+  EXPECT_EQ(h.Check(2000, 10), StopReason::kEvalPlateau);
+  h.ObserveEval(0.66, 1800, 100);  // 0.66 > 0.55 + 2 sqrt(0.55 x 0.45 / 100) = 0.6495
+  EXPECT_EQ(h.eval_best_env_steps(), 1800);
+  EXPECT_EQ(h.Check(2000, 10), StopReason::kNone);
+  EXPECT_EQ(h.Check(2799, 10), StopReason::kNone);
+  EXPECT_EQ(h.Check(2800, 10), StopReason::kEvalPlateau);
+  EXPECT_EQ(StopReasonName(StopReason::kEvalPlateau), "eval_plateau");
+  EXPECT_TRUE(IsHandoff(StopReason::kEvalPlateau));
+  HandoffTracker r(b);
+  r.FromJson(h.ToJson());
+  EXPECT_EQ(r.eval_best(), 0.66);
+  EXPECT_EQ(r.Check(2800, 10), StopReason::kEvalPlateau);
+  b.handoff.plateau_env_steps = 0;  // off
+  HandoffTracker off(b);
+  off.ObserveEval(0.5, 0, 100);
+  EXPECT_EQ(off.Check(50000, 10), StopReason::kNone);
+}
+
+// ppo.select = best_validation: final.ckpt is the best periodic evaluation's policy
+TEST(RunTraining, SelectBestValidationKeepsTheBestEvaluatedPolicy) {
+  Config c = Tiny(8 * 24 * 8);
+  c.ppo.eval_every = 1;
+  c.eval.episodes = 4;
+  c.ppo.select = "best_validation";
+  const fs::path out = Fresh("select_best");
+  Train(c, out);
+  const auto lines = Metrics(out);
+  ASSERT_EQ(lines.size(), 8u);
+  // the best evaluation: highest success, ties to the higher return, then the earlier
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const double s = lines[i]["eval_success"].get<double>(), bs = lines[best]["eval_success"].get<double>();
+    if (s > bs || (s == bs && lines[i]["eval_return"].get<double>() > lines[best]["eval_return"].get<double>())) best = i;
+  }
+  ASSERT_NE(best, lines.size() - 1) << "the test needs a run whose last evaluation is not its best";
+  const Checkpoint final_ck = LoadCheckpoint(out / "checkpoints/final.ckpt", "reach");
+  EXPECT_EQ(final_ck.schedule.iteration, lines[best]["iteration"].get<std::int64_t>());
+  EXPECT_EQ(Bytes(out / "checkpoints/final.ckpt"), Bytes(out / "checkpoints/best.ckpt"));
+  std::ifstream s(out / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(s);
+  EXPECT_EQ(summary["select"]["rule"], "best_validation");
+  EXPECT_EQ(summary["select"]["iteration"].get<std::int64_t>(), lines[best]["iteration"].get<std::int64_t>());
+  EXPECT_EQ(summary["ppo_env_steps"].get<std::int64_t>(), 8 * 24 * 8);  // the whole budget was spent
+  // the rule needs the evaluations it selects among
+  c.ppo.eval_every = 0;
+  EXPECT_THROW(ParseConfig(ConfigToYaml(c), "test"), UsageError);
 }
 
 }  // namespace

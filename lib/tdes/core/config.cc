@@ -216,7 +216,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   Config c;
   YAML::Node task_node;
   YAML::Node minibatch_node, sigma_min_node, entropy_final_node, init_std_node, noise_correlation_node,
-      curriculum_node;
+      curriculum_node, ppo_select_node, es_select_node;
   Section(
       ctx, root, "",
       {{"task",
@@ -262,6 +262,8 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                            {"eval_success_rate", [&](const YAML::Node& w, const std::string& r) { h.eval_success_rate = Unit(ctx, w, r); }},
                            {"window", [&](const YAML::Node& w, const std::string& r) { h.window = IntAtLeast(ctx, w, r, 1); }},
                            {"plateau_iterations", [&](const YAML::Node& w, const std::string& r) { h.plateau_iterations = IntAtLeast(ctx, w, r, 0); }},
+                           {"plateau_env_steps", [&](const YAML::Node& w, const std::string& r) { h.plateau_env_steps = Int64AtLeast(ctx, w, r, 0, " (0 = off)"); }},
+                           {"plateau_margin_se", [&](const YAML::Node& w, const std::string& r) { h.plateau_margin_se = NonNegative(ctx, w, r); }},
                            {"max_fraction", [&](const YAML::Node& w, const std::string& r) { h.max_fraction = HalfOpenUnit(ctx, w, r); }}});
                 }}});
         }},
@@ -315,7 +317,8 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"actor", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.actor); }},
                {"critic", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.critic); }},
                {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { o.checkpoint_every = IntAtLeast(ctx, v, q, 0); }},
-               {"eval_every", [&](const YAML::Node& v, const std::string& q) { o.eval_every = IntAtLeast(ctx, v, q, 0); }}});
+               {"eval_every", [&](const YAML::Node& v, const std::string& q) { o.eval_every = IntAtLeast(ctx, v, q, 0); }},
+               {"select", [&](const YAML::Node& v, const std::string& q) { o.select = ReadChoice(ctx, v, q, kSelectRules); ppo_select_node = v; }}});
         }},
        {"es",
         [&](const YAML::Node& n, const std::string& p) {
@@ -336,6 +339,8 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                {"episodes_per_candidate", [&](const YAML::Node& v, const std::string& q) { e.episodes_per_candidate = IntAtLeast(ctx, v, q, 1, 100000); }},
                {"action_std", [&](const YAML::Node& v, const std::string& q) { e.action_std = NonNegative(ctx, v, q); }},
                {"gamma", [&](const YAML::Node& v, const std::string& q) { e.gamma = HalfOpenUnit(ctx, v, q); }},
+               {"fitness", [&](const YAML::Node& v, const std::string& q) { e.fitness = ReadChoice(ctx, v, q, kEsFitness); }},
+               {"select", [&](const YAML::Node& v, const std::string& q) { e.select = ReadChoice(ctx, v, q, kSelectRules); es_select_node = v; }},
                {"eval_every", [&](const YAML::Node& v, const std::string& q) { e.eval_every = IntAtLeast(ctx, v, q, 0); }},
                {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { e.checkpoint_every = IntAtLeast(ctx, v, q, 0); }}});
         }},
@@ -384,6 +389,15 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   };
   check_per_dimension(c.ppo.init_std, init_std_node, "ppo.init_std");
   check_per_dimension(c.ppo.noise_correlation, noise_correlation_node, "ppo.noise_correlation");
+  // selection and the plateau handoff read the periodic evaluations
+  if (c.ppo.select == "best_validation" && c.ppo.eval_every == 0) {
+    ctx.Fail(ppo_select_node, "ppo.select",
+             "best_validation selects among the periodic evaluations: set ppo.eval_every > 0");
+  }
+  if (c.es.select == "best_validation" && c.es.eval_every == 0) {
+    ctx.Fail(es_select_node, "es.select",
+             "best_validation selects among the center evaluations: set es.eval_every > 0");
+  }
   if (c.es.sigma_min > c.es.sigma) {
     ctx.Fail(sigma_min_node ? sigma_min_node : root, "es.sigma_min",
              "expected at most es.sigma = " + Num(c.es.sigma) + ", got " + Num(c.es.sigma_min));
@@ -492,6 +506,8 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 4, "eval_success_rate", Num(h.eval_success_rate));
   Line(o, 4, "window", std::to_string(h.window));
   Line(o, 4, "plateau_iterations", std::to_string(h.plateau_iterations));
+  Line(o, 4, "plateau_env_steps", std::to_string(h.plateau_env_steps));
+  Line(o, 4, "plateau_margin_se", Num(h.plateau_margin_se));
   Line(o, 4, "max_fraction", Num(h.max_fraction));
   const PpoConfig& p = c.ppo;
   o << "ppo:\n";
@@ -519,6 +535,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "critic", "{hidden: " + List(p.critic.hidden) + ", activation: " + p.critic.activation + "}");
   Line(o, 2, "checkpoint_every", std::to_string(p.checkpoint_every));
   Line(o, 2, "eval_every", std::to_string(p.eval_every));
+  Line(o, 2, "select", p.select);
   const EsConfig& e = c.es;
   o << "es:\n";
   Line(o, 2, "method", e.method);
@@ -535,6 +552,8 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "episodes_per_candidate", std::to_string(e.episodes_per_candidate));
   Line(o, 2, "action_std", Num(e.action_std));
   Line(o, 2, "gamma", Num(e.gamma));
+  Line(o, 2, "fitness", e.fitness);
+  Line(o, 2, "select", e.select);
   Line(o, 2, "eval_every", std::to_string(e.eval_every));
   Line(o, 2, "checkpoint_every", std::to_string(e.checkpoint_every));
   o << "eval:\n";
@@ -563,6 +582,8 @@ nlohmann::json ConfigToJson(const Config& c) {
           {"eval_success_rate", h.eval_success_rate},
           {"window", h.window},
           {"plateau_iterations", h.plateau_iterations},
+          {"plateau_env_steps", h.plateau_env_steps},
+          {"plateau_margin_se", h.plateau_margin_se},
           {"max_fraction", h.max_fraction}}}}},
       {"ppo",
        {{"steps_per_env", p.steps_per_env},
@@ -588,7 +609,8 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"actor", net(p.actor)},
         {"critic", net(p.critic)},
         {"checkpoint_every", p.checkpoint_every},
-        {"eval_every", p.eval_every}}},
+        {"eval_every", p.eval_every},
+        {"select", p.select}}},
       {"es",
        {{"method", e.method},
         {"beta", e.beta},
@@ -604,6 +626,8 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"episodes_per_candidate", e.episodes_per_candidate},
         {"action_std", e.action_std},
         {"gamma", e.gamma},
+        {"fitness", e.fitness},
+        {"select", e.select},
         {"eval_every", e.eval_every},
         {"checkpoint_every", e.checkpoint_every}}},
       {"eval", {{"episodes", c.eval.episodes}, {"seed", c.eval.seed}}},

@@ -34,6 +34,11 @@ struct HandoffConfig {
   double eval_success_rate = 0.0;
   int window = 200;                 // finished training episodes in the rolling success
   int plateau_iterations = 0;       // iterations without a new best return; 0 = off
+  // > 0: hand off once no periodic mean-action evaluation (ppo.eval_every) in this many env steps
+  // has beaten the best one so far by more than plateau_margin_se binomial standard errors
+  // (sqrt(p (1 - p) / eval.episodes) at the best p); 0 = off
+  std::int64_t plateau_env_steps = 0;
+  double plateau_margin_se = 2.0;
   double max_fraction = 0.83;       // PPO's share of total_env_steps (always on when enabled)
 };
 
@@ -80,6 +85,9 @@ struct PpoConfig {
   NetConfig critic;
   int checkpoint_every = 50;  // iterations; 0 = only at the end
   int eval_every = 0;  // iterations between mean-action evaluations (eval.*; not counted); 0 = off
+  // the policy final.ckpt holds: last (the last iterate) | best_validation (the periodic
+  // evaluation with the highest mean-action success, ties to the higher return, then the earlier)
+  std::string select = "last";
 };
 
 struct EsConfig {
@@ -101,6 +109,12 @@ struct EsConfig {
   int episodes_per_candidate = 1;
   double action_std = 0.01;
   double gamma = 0.99;  // discount of the candidate fitness (the task's return, not PPO's bias-variance knob)
+  // what a candidate is ranked on (docs/es.md): discounted_return (gamma) | return (undiscounted)
+  // | success (the task's final-step success rate over the episodes, ties broken by return)
+  std::string fitness = "discounted_return";
+  // the policy final.ckpt holds: last (the last center) | best_validation (the best center
+  // evaluation, generation 0's included, as ppo.select)
+  std::string select = "last";
   int eval_every = 5;
   // generations between checkpoints/latest.ckpt; also written at every center evaluation, on a
   // stop signal and at the end; 0 = only then
@@ -123,6 +137,9 @@ struct Config {
   EsConfig es;
   EvalConfig eval;
 };
+
+inline const std::vector<std::string> kEsFitness = {"discounted_return", "return", "success"};
+inline const std::vector<std::string> kSelectRules = {"last", "best_validation"};
 
 inline const std::vector<std::string> kEsMethods = {
     "tdes", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta",

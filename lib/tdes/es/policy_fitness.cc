@@ -17,6 +17,13 @@ struct PolicyFitness::Worker {
   RowMatrix obs, action;
 };
 
+FitnessKind ParseFitnessKind(const std::string& name) {
+  if (name == "discounted_return") return FitnessKind::kDiscountedReturn;
+  if (name == "return") return FitnessKind::kReturn;
+  if (name == "success") return FitnessKind::kSuccess;
+  throw UsageError("es.fitness: expected discounted_return, return or success, got '" + name + "'");
+}
+
 PolicyFitness::PolicyFitness(const TaskEntry& task, SharedModel model, const Policy& policy,
                              PolicyFitnessOptions options)
     : spec_(task.spec), options_(options) {
@@ -51,8 +58,8 @@ std::int64_t PolicyFitness::MaxSteps(int candidates) const {
          spec_.episode_steps;
 }
 
-void PolicyFitness::RunEpisode(Worker& w, Policy& policy, std::uint64_t generation, int episode,
-                               double& ret, std::int64_t& steps) const {
+PolicyFitness::Episode PolicyFitness::RunEpisode(Worker& w, Policy& policy,
+                                                 std::uint64_t generation, int episode) const {
   // the episode's key is shared by every candidate of the generation (common random numbers)
   const std::uint64_t gen_key = StreamSeed(options_.seed, Stream::kEsActions, generation);
   w.env->Seed(StreamSeed(gen_key, Stream::kEnv, static_cast<std::uint64_t>(episode)));
@@ -60,19 +67,37 @@ void PolicyFitness::RunEpisode(Worker& w, Policy& policy, std::uint64_t generati
   w.env->Reset();
   const auto od = static_cast<std::size_t>(spec_.obs_dim);
   const auto ad = static_cast<std::size_t>(spec_.action_dim);
+  const double gamma = options_.kind == FitnessKind::kDiscountedReturn ? options_.gamma : 1.0;
   double discount = 1.0;
-  ret = 0.0;
-  steps = 0;
+  Episode e;
   for (;;) {
     w.env->Observe({w.obs.data(), od});
     policy.Sample(w.obs, w.action, action_rng, w.buffers, options_.action_std);
     const StepOutcome out = w.env->Step({w.action.data(), ad});
-    ++steps;
-    if (out.unstable) break;
-    ret += discount * out.reward;
-    discount *= options_.gamma;
-    if (out.terminated || out.truncated) break;
+    ++e.steps;
+    if (out.unstable) break;  // an exploded episode ends unsuccessful
+    e.ret += discount * out.reward;
+    discount *= gamma;
+    if (out.terminated || out.truncated) {
+      e.success = out.success;
+      break;
+    }
   }
+  return e;
+}
+
+double PolicyFitness::Fitness(std::span<const Episode> episodes) const {
+  const double n = static_cast<double>(episodes.size());
+  double ret = 0.0, success = 0.0;
+  for (const Episode& e : episodes) {
+    ret += e.ret;
+    success += e.success ? 1.0 : 0.0;
+  }
+  ret /= n;
+  if (options_.kind != FitnessKind::kSuccess) return ret;
+  // ranks compare success first: the tie-break term stays below half of one episode's 1 / n
+  constexpr double kPi = 3.14159265358979323846;
+  return success / n + (0.5 + std::atan(ret) / kPi) / (2.0 * n);
 }
 
 std::int64_t PolicyFitness::Evaluate(const Population& pop, int begin, int end,
@@ -83,8 +108,7 @@ std::int64_t PolicyFitness::Evaluate(const Population& pop, int begin, int end,
   const int first_pair = begin / 2;
   const int pair_end = (end + 1) / 2;
   const int items = (pair_end - first_pair) * e_count;
-  returns_.assign(static_cast<std::size_t>(end - begin) * e_count, 0.0);
-  steps_.assign(returns_.size(), 0);
+  episodes_.assign(static_cast<std::size_t>(end - begin) * e_count, Episode{});
   const int threads = std::min(options_.threads, std::max(items, 1));
   const auto dim = static_cast<std::size_t>(workers_[0]->policy.num_parameters());
 #pragma omp parallel num_threads(threads)
@@ -102,20 +126,15 @@ std::int64_t PolicyFitness::Evaluate(const Population& pop, int begin, int end,
       for (int c = 2 * i; c < 2 * i + 2; ++c) {
         if (c < begin || c >= end) continue;
         const std::size_t slot = static_cast<std::size_t>(c - begin) * e_count + e;
-        RunEpisode(w, c % 2 == 0 ? w.policy : w.minus, pop.generation, e, returns_[slot],
-                   steps_[slot]);
+        episodes_[slot] = RunEpisode(w, c % 2 == 0 ? w.policy : w.minus, pop.generation, e);
       }
     }
   }
   std::int64_t total = 0;
+  for (const Episode& e : episodes_) total += e.steps;
   for (int c = begin; c < end; ++c) {
-    double sum = 0.0;
-    for (int e = 0; e < e_count; ++e) {
-      const int k = (c - begin) * e_count + e;
-      sum += returns_[k];
-      total += steps_[k];
-    }
-    fitness[c - begin] = sum / e_count;
+    const auto first = static_cast<std::size_t>(c - begin) * e_count;
+    fitness[c - begin] = Fitness(std::span<const Episode>(episodes_).subspan(first, e_count));
   }
   return total;
 }
@@ -124,14 +143,11 @@ double PolicyFitness::EvaluateParameters(std::span<const double> params,
                                          std::uint64_t generation) {
   Worker& w = *workers_[0];
   w.policy.parameters() = Eigen::Map<const Vector>(params.data(), static_cast<Eigen::Index>(params.size()));
-  double sum = 0.0;
+  std::vector<Episode> episodes;
   for (int e = 0; e < options_.episodes_per_candidate; ++e) {
-    double ret = 0.0;
-    std::int64_t steps = 0;
-    RunEpisode(w, w.policy, generation, e, ret, steps);
-    sum += ret;
+    episodes.push_back(RunEpisode(w, w.policy, generation, e));
   }
-  return sum / options_.episodes_per_candidate;
+  return Fitness(episodes);
 }
 
 }  // namespace tdes

@@ -1,7 +1,12 @@
 // The refiner's fitness on a simulated task: each candidate is the checkpoint's policy with its
-// actor parameters replaced by the candidate (log-std unused, normalizer frozen), and its
-// fitness is the mean discounted return of episodes_per_candidate episodes with actions
-// a ~ N(mu_theta(s), action_std^2 I).
+// actor parameters replaced by the candidate (log-std unused, normalizer frozen), scored on
+// episodes_per_candidate episodes with actions a ~ N(mu_theta(s), action_std^2 I). Its fitness
+// (es.fitness) is the mean over those episodes of
+//   discounted_return: sum_t gamma^t r_t;
+//   return:            sum_t r_t;
+//   success:           the task's success at the final step, plus a tie-break below one episode's
+//                      share, (1/2 + atan(R) / pi) / (2 E) for the mean undiscounted return R over
+//                      E episodes: ranks order by success first and by return among equals.
 //
 // Common random numbers: in generation t, episode e of every candidate starts from the same
 // reset draw and uses the same action-noise stream (both keyed by (seed, t, e)), so the
@@ -17,6 +22,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "tdes/env/registry.h"
@@ -25,7 +32,13 @@
 
 namespace tdes {
 
+enum class FitnessKind { kDiscountedReturn, kReturn, kSuccess };
+
+// "discounted_return" | "return" | "success" (es.fitness); UsageError otherwise
+FitnessKind ParseFitnessKind(const std::string& name);
+
 struct PolicyFitnessOptions {
+  FitnessKind kind = FitnessKind::kDiscountedReturn;
   int episodes_per_candidate = 1;
   double action_std = 0.01;
   double gamma = 0.99;
@@ -44,20 +57,25 @@ class PolicyFitness : public FitnessFunction {
                         std::span<double> fitness) override;
   std::int64_t MaxSteps(int candidates) const override;
 
-  // the mean discounted return of one parameter vector on the episodes of `generation`
+  // the fitness of one parameter vector on the episodes of `generation`
   double EvaluateParameters(std::span<const double> params, std::uint64_t generation);
 
  private:
   struct Worker;
+  struct Episode {
+    double ret = 0.0;  // discounted by gamma for kDiscountedReturn, else undiscounted
+    bool success = false;
+    std::int64_t steps = 0;
+  };
   // one episode of key (generation, episode) with the worker's current parameters
-  void RunEpisode(Worker& w, Policy& policy, std::uint64_t generation, int episode, double& ret,
-                  std::int64_t& steps) const;
+  Episode RunEpisode(Worker& w, Policy& policy, std::uint64_t generation, int episode) const;
+  // a candidate's fitness from its episodes
+  double Fitness(std::span<const Episode> episodes) const;
 
   TaskSpec spec_;
   PolicyFitnessOptions options_;
   std::vector<std::unique_ptr<Worker>> workers_;
-  std::vector<double> returns_;
-  std::vector<std::int64_t> steps_;
+  std::vector<Episode> episodes_;
 };
 
 }  // namespace tdes

@@ -14,6 +14,7 @@
 #include "tdes/env/registry.h"
 #include "tdes/es/policy_fitness.h"
 #include "tdes/eval/evaluate.h"
+#include "tdes/eval/selection.h"
 #include "tdes/nn/policy.h"
 
 namespace tdes {
@@ -34,6 +35,7 @@ json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr);
 // ckpt: the checkpoint refined; its PPO env steps say which reward PPO ended on (the curriculum)
 PolicyFitnessOptions FitnessOptions(const Config& cfg, const Checkpoint& ckpt) {
   PolicyFitnessOptions f;
+  f.kind = ParseFitnessKind(cfg.es.fitness);
   f.curriculum = CurriculumActive(cfg, ckpt.env_steps.ppo);
   f.episodes_per_candidate = cfg.es.episodes_per_candidate;
   f.action_std = cfg.es.action_std;
@@ -169,6 +171,8 @@ RefineResult RunRefinement(const RefineOptions& o) {
                              policy.parameters().data() + policy.num_parameters());
   Refiner refiner(ropt, theta0, fitness, comm);
 
+  const bool select_best = cfg.es.select == "best_validation";
+  ValidationBest best;  // with select_best: the best center evaluation, saved as best.ckpt
   std::unique_ptr<RunLogFile> log_file;
   double wall_offset = 0.0;
   if (root) {
@@ -185,6 +189,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
     s.env_steps = es.at("env_steps").get<std::int64_t>();
     s.optimizer = OptimizerStateFromJson(es.at("optimizer"), latest.string() + ": state.es.optimizer");
     refiner.Restore(s);
+    if (select_best) best = ValidationBest::FromJson(es.value("select", json(nullptr)));
     if (root) {
       wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "generation", refiner.generation());
       spdlog::info("resumed {} at generation {} ({} refinement env steps)", latest.string(),
@@ -225,7 +230,14 @@ RefineResult RunRefinement(const RefineOptions& o) {
                      {"parent_hash", parent_hash},
                      {"env_steps", s.env_steps},
                      {"optimizer", OptimizerStateJson(s.optimizer)}};
+    if (select_best) c.state["es"]["select"] = best.ToJson();
     SaveCheckpoint(c, path);
+  };
+  // with select_best, a center evaluation that becomes the best is kept as best.ckpt
+  const auto offer = [&](const CenterEval& center) {
+    if (select_best && best.Offer(center.success, center.ret, refiner.generation())) {
+      save(ckpt_dir / "best.ckpt");
+    }
   };
 
   std::ofstream metrics;
@@ -234,6 +246,15 @@ RefineResult RunRefinement(const RefineOptions& o) {
   auto last_print = start;
   const std::int64_t start_steps = refiner.env_steps();
   const int eval_every = cfg.es.eval_every;
+  // the starting center competes too, so selection never returns worse than the parent on
+  // the validation episodes
+  if (root && select_best && best.empty()) {
+    const CenterEval center =
+        EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
+    spdlog::info("generation {} center: return {} success {}", refiner.generation(), center.ret,
+                 center.success);
+    offer(center);
+  }
   while (refiner.CanStep()) {
     const GenerationResult g = refiner.Step();
     CenterEval center;
@@ -242,6 +263,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
       center = EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
       result.center_return = center.ret;
       result.center_success = center.success;
+      offer(center);
     }
     const double wall =
         wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
@@ -315,13 +337,16 @@ RefineResult RunRefinement(const RefineOptions& o) {
     const CenterEval center = EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
     result.center_return = center.ret;
     result.center_success = center.success;
+    offer(center);
   }
   result.generations = refiner.generation();
   result.es_env_steps = refiner.env_steps();
   result.checkpoint = ckpt_dir / "final.ckpt";
   if (root) {
     save(latest);
-    fs::copy_file(latest, result.checkpoint, fs::copy_options::overwrite_existing);
+    // final.ckpt: the last center, or with es.select = best_validation the best evaluated one
+    fs::copy_file(select_best && !best.empty() ? ckpt_dir / "best.ckpt" : latest, result.checkpoint,
+                  fs::copy_options::overwrite_existing);
     const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
     const json summary = {
         {"task", cfg.task},
@@ -337,6 +362,13 @@ RefineResult RunRefinement(const RefineOptions& o) {
         {"final_sigma", refiner.sigma()},
         {"center_return", NumberOrNull(result.center_return)},
         {"center_success", NumberOrNull(result.center_success)},
+        {"select", {{"rule", cfg.es.select},
+                    {"generation", select_best && !best.empty() ? best.at() : result.generations},
+                    {"validation_success",
+                     select_best && !best.empty() ? NumberOrNull(best.success()) : json(nullptr)},
+                    {"validation_return",
+                     select_best && !best.empty() ? NumberOrNull(best.ret()) : json(nullptr)}}},
+        {"fitness", cfg.es.fitness},
         {"wall_seconds", wall},
         {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
         {"source_revision", TDES_SOURCE_REVISION},

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "tdes/eval/selection.h"
+
 namespace tdes {
 
 std::string StopReasonName(StopReason r) {
@@ -15,6 +17,8 @@ std::string StopReasonName(StopReason r) {
       return "eval_success";
     case StopReason::kPlateau:
       return "plateau";
+    case StopReason::kEvalPlateau:
+      return "eval_plateau";
     case StopReason::kMaxFraction:
       return "max_fraction";
     case StopReason::kBudget:
@@ -51,6 +55,17 @@ void HandoffTracker::Observe(std::span<const EpisodeStat> episodes) {
   }
 }
 
+void HandoffTracker::ObserveEval(double success_rate, std::int64_t env_steps, int episodes) {
+  eval_success_ = success_rate;
+  if (!std::isfinite(success_rate)) return;
+  // the clock restarts only on a clear gain; a gain within the margin still raises the bar
+  const double margin =
+      std::isnan(eval_best_) ? 0.0
+                             : budget_.handoff.plateau_margin_se * BinomialStandardError(eval_best_, episodes);
+  if (std::isnan(eval_best_) || success_rate > eval_best_ + margin) eval_best_steps_ = env_steps;
+  if (std::isnan(eval_best_) || success_rate > eval_best_) eval_best_ = success_rate;
+}
+
 double HandoffTracker::rolling_success() const {
   if (success_.empty()) return std::numeric_limits<double>::quiet_NaN();
   double s = 0.0;
@@ -78,6 +93,10 @@ StopReason HandoffTracker::Check(std::int64_t env_steps, std::int64_t next_batch
     if (h.plateau_iterations > 0 && has_best_ && stale_ >= h.plateau_iterations) {
       return StopReason::kPlateau;
     }
+    if (h.plateau_env_steps > 0 && !std::isnan(eval_best_) &&
+        env_steps - eval_best_steps_ >= h.plateau_env_steps) {
+      return StopReason::kEvalPlateau;
+    }
     if (env_steps + next_batch > ppo_budget()) return StopReason::kMaxFraction;
     return StopReason::kNone;
   }
@@ -91,7 +110,9 @@ nlohmann::json HandoffTracker::ToJson() const {
           {"best_return", best_return_},
           {"has_best", has_best_},
           {"stale", stale_},
-          {"eval_success", std::isnan(eval_success_) ? nlohmann::json(nullptr) : nlohmann::json(eval_success_)}};
+          {"eval_success", std::isnan(eval_success_) ? nlohmann::json(nullptr) : nlohmann::json(eval_success_)},
+          {"eval_best", std::isnan(eval_best_) ? nlohmann::json(nullptr) : nlohmann::json(eval_best_)},
+          {"eval_best_env_steps", eval_best_steps_}};
 }
 
 void HandoffTracker::FromJson(const nlohmann::json& j) {
@@ -105,6 +126,9 @@ void HandoffTracker::FromJson(const nlohmann::json& j) {
   // absent in checkpoints written before the evaluation criterion existed
   const auto e = j.find("eval_success");
   eval_success_ = e == j.end() || e->is_null() ? std::numeric_limits<double>::quiet_NaN() : e->get<double>();
+  const auto b = j.find("eval_best");
+  eval_best_ = b == j.end() || b->is_null() ? std::numeric_limits<double>::quiet_NaN() : b->get<double>();
+  eval_best_steps_ = j.value("eval_best_env_steps", std::int64_t{0});
   const std::size_t window = static_cast<std::size_t>(budget_.handoff.window);
   while (success_.size() > window) {
     success_.pop_front();

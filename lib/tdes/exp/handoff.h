@@ -4,7 +4,9 @@
 // as soon as any criterion fires: rolling success over the last `window` finished training
 // episodes >= success_rate (once the window is full; success_rate 0 = off), mean-action success
 // at the latest periodic evaluation >= eval_success_rate (0 = off), no new best rolling return for
-// plateau_iterations iterations (0 = off), or the next iteration would exceed the PPO share.
+// plateau_iterations iterations (0 = off), no periodic evaluation in the last plateau_env_steps env
+// steps beat the best evaluation so far by more than plateau_margin_se binomial standard errors
+// (0 = off), or the next iteration would exceed the PPO share.
 // With handoff disabled PPO runs until the next iteration would exceed the whole budget (the
 // PPO-only arm). Criteria are checked between iterations.
 #pragma once
@@ -22,13 +24,15 @@
 
 namespace tdes {
 
-enum class StopReason { kNone, kSuccessRate, kEvalSuccess, kPlateau, kMaxFraction, kBudget };
+enum class StopReason {
+  kNone, kSuccessRate, kEvalSuccess, kPlateau, kEvalPlateau, kMaxFraction, kBudget
+};
 
-// "success_rate", "eval_success", "plateau", "max_fraction", "budget" (or "none")
+// "success_rate", "eval_success", "plateau", "eval_plateau", "max_fraction", "budget" (or "none")
 std::string StopReasonName(StopReason r);
 inline bool IsHandoff(StopReason r) {
   return r == StopReason::kSuccessRate || r == StopReason::kEvalSuccess || r == StopReason::kPlateau ||
-         r == StopReason::kMaxFraction;
+         r == StopReason::kEvalPlateau || r == StopReason::kMaxFraction;
 }
 
 class HandoffTracker {
@@ -39,8 +43,9 @@ class HandoffTracker {
   std::int64_t ppo_budget() const;
   // feeds one iteration's finished episodes
   void Observe(std::span<const EpisodeStat> episodes);
-  // feeds the success rate of a periodic mean-action evaluation
-  void ObserveEval(double success_rate) { eval_success_ = success_rate; }
+  // feeds the success rate of a periodic mean-action evaluation of `episodes` episodes, taken
+  // after env_steps PPO env steps
+  void ObserveEval(double success_rate, std::int64_t env_steps, int episodes);
   // the criterion that stops PPO before an iteration of next_batch steps (kNone: go on)
   StopReason Check(std::int64_t env_steps, std::int64_t next_batch) const;
 
@@ -51,6 +56,10 @@ class HandoffTracker {
   double eval_success() const { return eval_success_; }
   int window_fill() const { return static_cast<int>(success_.size()); }
   int stale_iterations() const { return stale_; }
+  // the best periodic evaluation's success rate (NaN before the first) and the env steps of the
+  // last evaluation that beat the best before it by the plateau margin
+  double eval_best() const { return eval_best_; }
+  std::int64_t eval_best_env_steps() const { return eval_best_steps_; }
 
   void set_budget(const BudgetConfig& budget) { budget_ = budget; }
   nlohmann::json ToJson() const;
@@ -64,6 +73,8 @@ class HandoffTracker {
   bool has_best_ = false;
   int stale_ = 0;
   double eval_success_ = std::numeric_limits<double>::quiet_NaN();
+  double eval_best_ = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t eval_best_steps_ = 0;
 };
 
 }  // namespace tdes

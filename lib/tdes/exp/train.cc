@@ -13,6 +13,7 @@
 #include "tdes/core/run_folder.h"
 #include "tdes/env/registry.h"
 #include "tdes/eval/evaluate.h"
+#include "tdes/eval/selection.h"
 #include "tdes/rl/ppo.h"
 
 namespace tdes {
@@ -91,8 +92,9 @@ std::string ResumeIncompatibility(const Config& stored, const Config& requested)
     a.erase(free_key);
     b.erase(free_key);
   }
-  // how often to checkpoint or evaluate does not change what PPO learns
-  for (const char* free_key : {"checkpoint_every", "eval_every"}) {
+  // how often to checkpoint or evaluate, and which evaluated policy final.ckpt keeps, do not
+  // change what PPO learns
+  for (const char* free_key : {"checkpoint_every", "eval_every", "select"}) {
     a["ppo"].erase(free_key);
     b["ppo"].erase(free_key);
   }
@@ -118,6 +120,11 @@ TrainResult RunTraining(const TrainOptions& o) {
     throw UsageError("budget.handoff.eval_success_rate = " + Fixed(cfg.budget.handoff.eval_success_rate, 3) +
                      " needs the periodic evaluation it reads: set ppo.eval_every > 0");
   }
+  if (cfg.budget.handoff.enabled && cfg.budget.handoff.plateau_env_steps > 0 && cfg.ppo.eval_every == 0) {
+    throw UsageError("budget.handoff.plateau_env_steps = " +
+                     std::to_string(cfg.budget.handoff.plateau_env_steps) +
+                     " needs the periodic evaluation it reads: set ppo.eval_every > 0");
+  }
   Checkpoint resume_from;
   if (o.resume) {
     resume_from = LoadCheckpoint(latest, cfg.task);
@@ -126,8 +133,8 @@ TrainResult RunTraining(const TrainOptions& o) {
     const std::string diff = ResumeIncompatibility(stored, cfg);
     if (!diff.empty()) {
       throw UsageError("--resume: the config differs from the run's in '" + diff +
-                       "' (only budget.*, threads, es.*, eval.*, ppo.checkpoint_every and "
-                       "ppo.eval_every may change)");
+                       "' (only budget.*, threads, es.*, eval.*, ppo.checkpoint_every, "
+                       "ppo.eval_every and ppo.select may change)");
     }
     // another thread count is fine: envs draw from their own streams and every reduction runs in
     // a fixed chunk order, so results do not depend on it (test RunTraining.ThreadCountDoesNotChangeTheResult)
@@ -136,10 +143,13 @@ TrainResult RunTraining(const TrainOptions& o) {
   RunLogFile log_file(o.out / "train.log");
 
   PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
+  const bool select_best = cfg.ppo.select == "best_validation";
+  ValidationBest best;  // with select_best: the best periodic evaluation, saved as best.ckpt
   double wall_offset = 0.0;
   if (o.resume) {
     trainer.Restore(resume_from);
     if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
+    if (select_best) best = ValidationBest::FromJson(resume_from.state.value("select", json(nullptr)));
     wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
     spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
                  trainer.env_steps());
@@ -153,6 +163,7 @@ TrainResult RunTraining(const TrainOptions& o) {
     Checkpoint c;
     trainer.WriteCheckpoint(c);
     c.state["handoff"] = tracker.ToJson();
+    if (select_best) c.state["select"] = best.ToJson();
     SaveCheckpoint(c, path);
   };
 
@@ -160,6 +171,18 @@ TrainResult RunTraining(const TrainOptions& o) {
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
   EvalOptions eval_options = ValidationEvalOptions(cfg);
+  const auto evaluate = [&] {
+    eval_options.curriculum = trainer.curriculum();  // the return of the reward a refiner would rank
+    return EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
+  };
+  // a run that starts from a trained policy (the PPO-only arm resuming at the handoff) lets that
+  // policy compete for selection, as ES's generation-0 center does
+  if (select_best && best.empty() && trainer.iteration() > 0) {
+    const EvalResult e = evaluate();
+    spdlog::info("iteration {} policy: eval success {} return {}", trainer.iteration(),
+                 Fixed(e.success_rate, 3), Fixed(e.mean_return, 3));
+    if (best.Offer(e.success_rate, e.mean_return, trainer.iteration())) save(ckpt_dir / "best.ckpt");
+  }
 
   std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
@@ -178,13 +201,15 @@ TrainResult RunTraining(const TrainOptions& o) {
     line["iteration_seconds"] = iter_seconds;
     std::string eval_note;
     if (cfg.ppo.eval_every > 0 && s.iteration % cfg.ppo.eval_every == 0) {
-      eval_options.curriculum = trainer.curriculum();  // the return of the reward a refiner would rank
-      const EvalResult e = EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
+      const EvalResult e = evaluate();
       line["eval_success"] = e.success_rate;
       line["eval_return"] = e.mean_return;
       line["eval_seconds"] = e.wall_seconds;
-      tracker.ObserveEval(e.success_rate);
+      tracker.ObserveEval(e.success_rate, trainer.env_steps(), eval_options.episodes);
       eval_note = "  eval " + Fixed(e.success_rate, 2);
+      if (select_best && best.Offer(e.success_rate, e.mean_return, s.iteration)) {
+        save(ckpt_dir / "best.ckpt");
+      }
     }
     metrics << line.dump() << "\n";
     metrics.flush();
@@ -226,7 +251,10 @@ TrainResult RunTraining(const TrainOptions& o) {
   if (o.progress_line) std::fprintf(stdout, "\n");
 
   save(latest);
-  fs::copy_file(latest, ckpt_dir / "final.ckpt", fs::copy_options::overwrite_existing);
+  // final.ckpt: the last iterate, or with ppo.select = best_validation the best evaluated one
+  const bool selected = select_best && !best.empty();
+  fs::copy_file(selected ? ckpt_dir / "best.ckpt" : latest, ckpt_dir / "final.ckpt",
+                fs::copy_options::overwrite_existing);
   result.checkpoint = ckpt_dir / "final.ckpt";
   if (IsHandoff(reason)) {
     fs::copy_file(latest, ckpt_dir / "handoff.ckpt", fs::copy_options::overwrite_existing);
@@ -254,6 +282,9 @@ TrainResult RunTraining(const TrainOptions& o) {
       {"rolling_success", result.rolling_success},
       {"rolling_return", tracker.rolling_return()},
       {"eval_success", tracker.eval_success()},
+      {"select", {{"rule", cfg.ppo.select},
+                  {"iteration", selected ? json(best.at()) : json(trainer.iteration())},
+                  {"validation_success", selected ? json(best.success()) : json(nullptr)}}},
       {"window_episodes", tracker.window_fill()},
       {"wall_seconds", wall},
       {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
