@@ -249,14 +249,18 @@ TEST(RunTraining, EvalPlateauHandoffNeedsThePeriodicEvaluation) {
   EXPECT_THROW(Train(c, out), UsageError);
   EXPECT_FALSE(fs::exists(out));
   // with the evaluation every iteration and a window of two iterations' steps, PPO hands off
-  // two iterations after its last clear gain (or at its cap)
+  // two iterations after its last clear gain: the untrained policy never succeeds, so the first
+  // evaluation (iteration 1) stays the best and iteration 3 ends the run, before the cap (4)
   c.ppo.eval_every = 1;
   c.eval.episodes = 2;
   c.budget.handoff.success_rate = 0.0;
   c.budget.handoff.plateau_env_steps = 2 * 8 * 24;
-  const TrainResult r = Train(c, Fresh("eval_plateau"));
-  EXPECT_TRUE(r.reason == StopReason::kEvalPlateau || r.reason == StopReason::kMaxFraction)
-      << StopReasonName(r.reason);
+  const fs::path out2 = Fresh("eval_plateau");
+  const TrainResult r = Train(c, out2);
+  for (const auto& line : Metrics(out2)) ASSERT_EQ(line["eval_success"].get<double>(), 0.0);
+  EXPECT_EQ(r.reason, StopReason::kEvalPlateau) << StopReasonName(r.reason);
+  EXPECT_EQ(r.iterations, 3);
+  EXPECT_TRUE(fs::exists(out2 / "checkpoints/handoff.ckpt"));
 }
 
 TEST(RunTraining, PeriodicEvaluationFeedsTheHandoffAndTheCheckpoint) {
