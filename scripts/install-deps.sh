@@ -14,7 +14,7 @@ packages=(
   # distributed ES
   libopenmpi-dev openmpi-bin
   # python helpers (figures, references in benchmarks), for /usr/bin/python3
-  python3 python3-numpy python3-scipy python3-matplotlib python3-cbor2 python3-torch
+  python3 python3-numpy python3-scipy python3-matplotlib python3-cbor2 python3-yaml python3-torch
 )
 
 missing=()

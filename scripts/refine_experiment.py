@@ -44,27 +44,23 @@ VARIANTS = {
     "lr-d4": ("tdes", ["es.learning_rate/4"], "H3: learning rate / 4"),
     "lr-x6": ("tdes", ["es.learning_rate*6"], "H3: learning rate x 6 (the Gaussian's step at TD-ES's law)"),
     "lr-sigma": ("tdes", ["es.learning_rate_schedule=sigma"], "H3: the rate follows sigma"),
+    "ret-lr-x4": ("tdes", ["es.fitness=return", "es.learning_rate*4"], "H1 x H3: return fitness at 4x the rate"),
+    "succ-lr-x4": ("tdes", ["es.fitness=success", "es.learning_rate*4"], "H1 x H3: success fitness at 4x the rate"),
     "ppo": ("ppo", ["ppo.select=best_validation"], "PPO continued to the same budget, best validation"),
 }
 __doc__ += "\n".join(f"  {k:12s} {v[2]}" for k, v in VARIANTS.items()) + "\n"
 
 
 def read_yaml_value(path, key):
-    """The value of a dotted key in a tdes config file (flat enough for a line scan)."""
-    parts = key.split(".")
-    depth, want = 0, parts[0]
-    for line in open(path):
-        stripped = line.split("#")[0].rstrip()
-        if not stripped.strip():
-            continue
-        indent = len(stripped) - len(stripped.lstrip())
-        name, _, value = stripped.strip().partition(":")
-        if indent == 2 * depth and name == want:
-            if depth == len(parts) - 1:
-                return float(value)
-            depth += 1
-            want = parts[depth]
-    sys.exit(f"refine_experiment: {key} not found in {path}")
+    """The value of a dotted key as the config file sets it (a scaled variant needs it there)."""
+    import yaml  # python3-yaml
+    value = yaml.safe_load(open(path))
+    for part in key.split("."):
+        if not isinstance(value, dict) or part not in value:
+            print(f"refine_experiment: {path} does not set {key}, which a scaled variant needs", file=sys.stderr)
+            sys.exit(2)
+        value = value[part]
+    return float(value)
 
 
 def resolve(overrides, config_file):
