@@ -3,8 +3,9 @@
 //
 // Run folder (same rules as tdes-train): config.yaml (resolved), metrics.jsonl (one object per
 // generation), refine.log, summary.json, checkpoints/latest.ckpt (every es.eval_every
-// generations, on interruption and at the end) and checkpoints/final.ckpt. An existing folder is
-// reused only with resume or force.
+// generations, on interruption and at the end), checkpoints/final.ckpt (the last center, or with
+// es.select = best_validation the best evaluated one, also kept as checkpoints/best.ckpt). An
+// existing folder is reused only with resume or force.
 //
 // A refined checkpoint is an ordinary tdes checkpoint (tdes-eval policy reads it): the actor
 // holds the refined parameters, critic, log-std and normalizer are the parent's (the normalizer
