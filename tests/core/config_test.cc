@@ -89,6 +89,9 @@ TEST(Config, EsRules) {
   for (const auto& m : kEsMethods) {
     EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;
   }
+  // the law's name is accepted and read as the method it names
+  EXPECT_EQ(ParseConfig("task: reach\nes: {method: triangular}\n", "t").es.method, "tdes");
+  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"es.method=triangular"}).es.method, "tdes");
 }
 
 TEST(Config, MinibatchesCannotExceedTheBatch) {

@@ -322,7 +322,10 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
           EsConfig& e = c.es;
           Section(
               ctx, n, p,
-              {{"method", [&](const YAML::Node& v, const std::string& q) { e.method = ReadChoice(ctx, v, q, kEsMethods); }},
+              {{"method", [&](const YAML::Node& v, const std::string& q) {
+                  // "triangular", the law's name, is an alias of the method tdes (docs/es.md)
+                  e.method = ReadString(ctx, v, q) == "triangular" ? "tdes" : ReadChoice(ctx, v, q, kEsMethods);
+                }},
                {"beta", [&](const YAML::Node& v, const std::string& q) { e.beta = Positive(ctx, v, q); }},
                {"truncated_std", [&](const YAML::Node& v, const std::string& q) { e.truncated_std = Positive(ctx, v, q); }},
                {"sigma", [&](const YAML::Node& v, const std::string& q) { e.sigma = Positive(ctx, v, q); }},
