@@ -2,8 +2,8 @@
 # CabinetPPORunnerCfg (entropy 1e-3, adaptive KL 0.02, 5 epochs x 4 minibatches); sized for a
 # 2-core CPU: 128 envs, and [128, 64] networks instead of [256, 128, 64] (the update of the
 # 12,288-sample batch dominated the iteration). Handoff: the paper's 67:33 split, or 50% rolling
-# success. Budget 2M env steps (PPO at most 1.34M), the drawer study's: PPO reached 50% rolling
-# success after 0.98M-1.23M steps on 5 seeds of 9 (docs/results.md).
+# success. Budget 2M env steps (PPO at most 1.34M): PPO reaches 50% rolling success after
+# 0.98M-1.23M env steps on 5 seeds of 9 (docs/results.md, open_drawer).
 task: open_drawer
 seed: 0
 threads: 0

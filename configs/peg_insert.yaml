@@ -1,8 +1,9 @@
 # peg_insert: paper Table 1 (lr 1e-3, 24 steps per env per update); rsl_rl-style PPO with an MLP
 # (the Factory agent's LSTM is not reproduced), 128 envs for a 2-core CPU. Handoff: the paper's
 # 67:33 split, or 50% rolling success. Budget 1.2M env steps (PPO at most 0.80M): the 500 Hz
-# physics runs about 500 env steps/s per core, and run A (docs/results.md) reached 50% rolling
-# success at 0.56M. ES center evaluations (200 episodes, outside the budget) every 20 generations.
+# physics runs about 500 env steps/s per core, and PPO reaches 50% rolling success at about 0.56M
+# env steps (docs/experiments/peg-pivot.md). ES center evaluations (eval.episodes, outside the
+# budget) every 20 generations.
 task: peg_insert
 seed: 0
 threads: 0

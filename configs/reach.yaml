@@ -1,7 +1,8 @@
-# reach: the fast sanity task (not in the paper), sized for 2 CPU cores. PPO settings tuned here
-# (docs/results.md): 64 envs, initial std 0.25 and gamma 0.95 / lambda 0.9 learned fastest of the
-# variants tried; 3M env steps reach >= 90% success with mean actions. Handoff at 50% rolling
-# training success; ES then gets the rest of the budget (Lift-Cube's Table 1 ES settings).
+# reach: the fast sanity task (not in the paper), sized for 2 CPU cores. PPO settings
+# (docs/experiments/reach-ppo-tuning.md): 64 envs, initial std 0.25 and gamma 0.95 / lambda 0.9
+# learned fastest of the variants tried; 3M env steps reach >= 90% success with mean actions.
+# Handoff at 50% rolling training success; ES then gets the rest of the budget (Lift-Cube's
+# Table 1 ES settings).
 task: reach
 seed: 0
 threads: 0

@@ -1,4 +1,4 @@
-// The tdes Panda against the reference facts (shared/reference/franka-mujoco.md sections 1-2):
+// The tdes Panda against Franka's published facts (docs/tasks.md, the robot model):
 // at menagerie's "home" joints the TCP and the gravity torques match the published values.
 #include "tdes/env/panda.h"
 

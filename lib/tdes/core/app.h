@@ -1,6 +1,6 @@
 // Shared plumbing for the thin apps: exit codes and log setup.
 //
-// Exit codes (design notes): 0 success; 2 bad usage, config or input (one line on stderr);
+// Exit codes (README.md): 0 success; 2 bad usage, config or input (one line on stderr);
 // 1 runtime failure; 130/143 interrupted after writing a resumable checkpoint.
 #pragma once
 

@@ -1,7 +1,7 @@
 // The run configuration: YAML files mapped onto plain structs whose defaults live here.
 //
-// Keys and meanings follow the design notes ("Config"). Loading rejects unknown keys, wrong
-// types and out-of-range values with a UsageError that names the file, line and key path, e.g.
+// Keys and meanings are documented in docs/ppo.md and docs/es.md. Loading rejects unknown keys,
+// wrong types and out-of-range values with a UsageError that names the file, line and key path, e.g.
 //   configs/reach.yaml:12:3: ppo.learning_rate: expected a number > 0, got -1
 // `--set a.b=value` overrides (value parsed as YAML) are applied before validation; errors in
 // them name the override instead of a line. The resolved config round-trips through

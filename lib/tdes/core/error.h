@@ -1,4 +1,4 @@
-// Error types that the apps map onto exit codes (see design notes, "Command lines").
+// Error types that the apps map onto exit codes (README.md, Exit codes).
 #pragma once
 
 #include <stdexcept>

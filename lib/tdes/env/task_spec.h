@@ -31,7 +31,7 @@ struct TaskSpec {
   double control_dt() const { return physics_dt * decimation; }
 };
 
-// The tdes-eval tasks --json object of one task (keys as in the design notes).
+// The tdes-eval tasks --json object of one task (its keys are TaskSpec's field names).
 nlohmann::json ToJson(const TaskSpec& spec);
 
 }  // namespace tdes

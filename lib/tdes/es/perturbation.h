@@ -1,6 +1,6 @@
 // Perturbation laws for ES: the distribution D of each coordinate of a base sample u.
 //
-// Convention (design notes, "The perturbation convention"): candidates are theta +- sigma * u,
+// Convention (docs/es.md, the perturbation laws): candidates are theta +- sigma * u,
 // so a bounded law (support [-1, 1]) keeps every coordinate within sigma of theta, the paper's
 // hard radius. Laws:
 //   triangular          u = U - V, U, V ~ Uniform[0, 1); density 1 - |u|, variance 1/6 (TD-ES)

@@ -119,7 +119,7 @@ MethodAggregate BootstrapAggregate(const TaskRuns& runs, const std::vector<std::
 // Validates options against the table (UsageError) and computes everything.
 StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options);
 
-// JSON with the keys of the design notes (per_task, aggregate, probability_of_improvement,
+// JSON with the keys docs/stats.md lists (per_task, aggregate, probability_of_improvement,
 // performance_profile, reps, seed, confidence) plus profile_reps, baseline, tasks, methods.
 nlohmann::ordered_json ToJson(const StatsReport& report);
 

@@ -1,4 +1,4 @@
-// PPO with rsl_rl's semantics (reference/isaaclab-tasks.md section 4) over a VecEnv.
+// PPO with rsl_rl's semantics (docs/ppo.md) over a VecEnv.
 //
 // One Iterate() = collect steps_per_env x num_envs transitions with the stochastic policy, GAE
 // (time-outs bootstrapped with V(final observation), terminations not), advantages normalized

@@ -81,7 +81,7 @@ class LiftCube final : public MjEnv {
         // no gripper rate limit: the servo (70 N, kv 100) closes the fingers at up to about
         // 0.7 m/s, as Isaac Lab's finger PD does. At 0.2 m/s a close took 5 unbroken close commands
         // to reach the cube, which PPO's per-step noise almost never gave: 3 seeds of 5 never
-        // grasped (docs/results.md, session 16)
+        // grasped at that speed (docs/experiments/gripper-speed.md)
         control_(ids_, kActionScale, /*has_gripper=*/true),
         cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT,
                                                         "cube_joint")]),
