@@ -1,5 +1,6 @@
 // TD-ES refines a deliberately undertrained PPO policy on reach (label long, outside the default
-// suite): the "ES improves an undertrained reach policy within a small budget".
+// suite): ES improves an undertrained reach policy within a small budget
+// (docs/experiments/es-long-test.md).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
