@@ -22,7 +22,7 @@
 // lift_cube_rel is the same task with one observation term more, the target minus the cube
 // position: Isaac Lab's observation has both positions but not their difference, and PPO took
 // most of its env steps to learn to carry the cube towards the target rather than to one place
-// that suits all targets (docs/results.md).
+// that suits all targets (docs/experiments/lift-target-offset.md).
 #include "tdes/env/tasks/lift_cube.h"
 
 #include <algorithm>
@@ -220,7 +220,8 @@ class LiftCube final : public MjEnv {
     out.push_back({"lifted", lifted ? 1.0 : 0.0});  // the height test alone (Isaac Lab's lifted)
     out.push_back({"grasped", grasped ? 1.0 : 0.0});
     out.push_back({"lifted_grasped", lifted && grasped ? 1.0 : 0.0});  // what the reward pays
-    // the open-gripper carry and batting that runs H and M settled on (docs/results.md)
+    // the open-gripper carry and batting that PPO finds without the grasp gate
+    // (docs/experiments/lift-physics-exploits.md)
     out.push_back({"lifted_gripper_open", lifted && action()[7] >= 0.0 ? 1.0 : 0.0});
     out.push_back({"finger_opening_m", FingerOpening(ids_, d)});
     out.push_back({"arm_speed_ratio", MaxArmSpeedRatio(ids_, d)});
