@@ -5,7 +5,7 @@
 
   Timing: physics dt 1/480 s (Factory: 1/120), decimation 32, so control stays at 15 Hz. At
   1/120 s the peg sinks into the wall by about the whole 0.057 mm radial clearance
-  (docs/tasks.md, reference/peg-in-hole-mujoco.md); at ~500 Hz with the stiff contacts below it
+  (docs/tasks.md, peg_insert); at ~500 Hz with the stiff contacts below it
   stays near 10% of it. Implicit integrator.
 
   Geometry (Factory's numbers, primitive geoms only):
