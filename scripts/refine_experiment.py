@@ -46,6 +46,8 @@ VARIANTS = {
     "lr-sigma": ("tdes", ["es.learning_rate_schedule=sigma"], "H3: the rate follows sigma"),
     "ret-lr-x4": ("tdes", ["es.fitness=return", "es.learning_rate*4"], "H1 x H3: return fitness at 4x the rate"),
     "succ-lr-x4": ("tdes", ["es.fitness=success", "es.learning_rate*4"], "H1 x H3: success fitness at 4x the rate"),
+    "gaussian-ret-lr-x4": ("gaussian", ["es.fitness=return", "es.learning_rate*4"],
+                           "the paper's Gaussian ablation at ret-lr-x4's settings"),
     "ppo": ("ppo", ["ppo.select=best_validation"], "PPO continued to the same budget, best validation"),
 }
 __doc__ += "\n".join(f"  {k:12s} {v[2]}" for k, v in VARIANTS.items()) + "\n"
@@ -212,6 +214,22 @@ def report(a, seeds, build, out, threads):
         w.writerows(rows)
     (out / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    # the paper's statistics across seeds, variants as methods, one file per selection rule
+    if len(seeds) > 1 and len({r["variant"] for r in rows}) > 1:
+        for rule in ("best_validation", "last"):
+            table = out / f"results-{rule}.csv"
+            with open(table, "w", newline="") as f:
+                w = csv.writer(f)
+                w.writerow(["task", "method", "seed", "success_rate"])
+                for r in rows:
+                    if r["rule"] == rule:
+                        w.writerow([r["task"], r["variant"], r["seed"], r["success_rate"]])
+            baseline = ["--baseline", "ppo"] if "ppo" in a.variants else []
+            subprocess.check_call([str(build / "tdes-eval"), "--log-level", "warn", "stats", "--results",
+                                   str(table), "--json", str(out / f"stats-{rule}.json"),
+                                   "--markdown", str(out / f"stats-{rule}.md"), *baseline],
+                                  stdout=subprocess.DEVNULL)
+        print(f"stats: {out / 'stats-best_validation.md'}, {out / 'stats-last.md'}")
 
 
 if __name__ == "__main__":
