@@ -114,12 +114,16 @@ TEST(Config, FitnessSelectionAndEvalPlateau) {
                 .find("budget.handoff.plateau_env_steps"),
             std::string::npos);
   const Config c = ParseConfig(
-      "task: reach\nbudget: {handoff: {plateau_env_steps: 500000, plateau_margin_se: 1.5}}\n"
+      "task: reach\nbudget: {handoff: {plateau_env_steps: 500000, plateau_margin_se: 1.5, plateau_min_success: 0.6}}\n"
       "ppo: {eval_every: 5, select: best_validation}\nes: {fitness: return, select: best_validation}\n",
       "t");
   const Config back = ParseConfig(ConfigToYaml(c), "t");
   EXPECT_EQ(back.budget.handoff.plateau_env_steps, 500000);
   EXPECT_EQ(back.budget.handoff.plateau_margin_se, 1.5);
+  EXPECT_EQ(back.budget.handoff.plateau_min_success, 0.6);
+  EXPECT_NE(ErrorOf("task: reach\nbudget: {handoff: {plateau_min_success: 1.5}}\n")
+                .find("budget.handoff.plateau_min_success"),
+            std::string::npos);
   EXPECT_EQ(back.ppo.select, "best_validation");
   EXPECT_EQ(back.es.fitness, "return");
   EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "j")), ConfigToJson(c));

@@ -249,12 +249,14 @@ TEST(RunTraining, EvalPlateauHandoffNeedsThePeriodicEvaluation) {
   EXPECT_THROW(Train(c, out), UsageError);
   EXPECT_FALSE(fs::exists(out));
   // with the evaluation every iteration and a window of two iterations' steps, PPO hands off
-  // two iterations after its last clear gain: the untrained policy never succeeds, so the first
-  // evaluation (iteration 1) stays the best and iteration 3 ends the run, before the cap (4)
+  // two iterations after its last clear gain (with no success floor): the untrained policy never
+  // succeeds, so the first evaluation (iteration 1) stays the best and iteration 3 ends the run,
+  // before the cap (4)
   c.ppo.eval_every = 1;
   c.eval.episodes = 2;
   c.budget.handoff.success_rate = 0.0;
   c.budget.handoff.plateau_env_steps = 2 * 8 * 24;
+  c.budget.handoff.plateau_min_success = 0.0;  // the floor is HandoffTracker's test
   const fs::path out2 = Fresh("eval_plateau");
   const TrainResult r = Train(c, out2);
   for (const auto& line : Metrics(out2)) ASSERT_EQ(line["eval_success"].get<double>(), 0.0);
@@ -368,6 +370,16 @@ TEST(HandoffTracker, EvalPlateauWaitsForAClearGain) {
   b.handoff.max_fraction = 1.0;
   b.handoff.plateau_env_steps = 1000;
   b.handoff.plateau_margin_se = 2.0;
+  b.handoff.plateau_min_success = 0.4;
+  HandoffTracker flat(b);  // a curve flat at zero has not started: no plateau however long
+  flat.ObserveEval(0.0, 1000, 100);
+  flat.ObserveEval(0.0, 2000, 100);
+  EXPECT_EQ(flat.Check(90000, 10), StopReason::kNone);
+  flat.ObserveEval(0.39, 3000, 100);
+  EXPECT_EQ(flat.Check(90000, 10), StopReason::kNone);
+  flat.ObserveEval(0.4, 4000, 100);
+  EXPECT_EQ(flat.Check(4999, 10), StopReason::kNone);
+  EXPECT_EQ(flat.Check(5000, 10), StopReason::kEvalPlateau);
   HandoffTracker h(b);
   EXPECT_EQ(h.Check(5000, 10), StopReason::kNone);  // nothing before the first evaluation
   h.ObserveEval(0.5, 1000, 100);  // best 0.5; 2 SE = 0.1

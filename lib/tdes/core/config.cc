@@ -264,6 +264,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                            {"plateau_iterations", [&](const YAML::Node& w, const std::string& r) { h.plateau_iterations = IntAtLeast(ctx, w, r, 0); }},
                            {"plateau_env_steps", [&](const YAML::Node& w, const std::string& r) { h.plateau_env_steps = Int64AtLeast(ctx, w, r, 0, " (0 = off)"); }},
                            {"plateau_margin_se", [&](const YAML::Node& w, const std::string& r) { h.plateau_margin_se = NonNegative(ctx, w, r); }},
+                           {"plateau_min_success", [&](const YAML::Node& w, const std::string& r) { h.plateau_min_success = Unit(ctx, w, r); }},
                            {"max_fraction", [&](const YAML::Node& w, const std::string& r) { h.max_fraction = HalfOpenUnit(ctx, w, r); }}});
                 }}});
         }},
@@ -511,6 +512,7 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 4, "plateau_iterations", std::to_string(h.plateau_iterations));
   Line(o, 4, "plateau_env_steps", std::to_string(h.plateau_env_steps));
   Line(o, 4, "plateau_margin_se", Num(h.plateau_margin_se));
+  Line(o, 4, "plateau_min_success", Num(h.plateau_min_success));
   Line(o, 4, "max_fraction", Num(h.max_fraction));
   const PpoConfig& p = c.ppo;
   o << "ppo:\n";
@@ -587,6 +589,7 @@ nlohmann::json ConfigToJson(const Config& c) {
           {"plateau_iterations", h.plateau_iterations},
           {"plateau_env_steps", h.plateau_env_steps},
           {"plateau_margin_se", h.plateau_margin_se},
+          {"plateau_min_success", h.plateau_min_success},
           {"max_fraction", h.max_fraction}}}}},
       {"ppo",
        {{"steps_per_env", p.steps_per_env},

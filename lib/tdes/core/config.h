@@ -39,6 +39,9 @@ struct HandoffConfig {
   // (sqrt(p (1 - p) / eval.episodes) at the best p); 0 = off
   std::int64_t plateau_env_steps = 0;
   double plateau_margin_se = 2.0;
+  // the plateau counts only once the best evaluation reached this success: a curve still flat
+  // at zero has not started, it has not plateaued (the paper hands off at 40-60% success)
+  double plateau_min_success = 0.4;
   double max_fraction = 0.83;       // PPO's share of total_env_steps (always on when enabled)
 };
 

@@ -93,7 +93,7 @@ StopReason HandoffTracker::Check(std::int64_t env_steps, std::int64_t next_batch
     if (h.plateau_iterations > 0 && has_best_ && stale_ >= h.plateau_iterations) {
       return StopReason::kPlateau;
     }
-    if (h.plateau_env_steps > 0 && !std::isnan(eval_best_) &&
+    if (h.plateau_env_steps > 0 && eval_best_ >= h.plateau_min_success &&  // false while NaN
         env_steps - eval_best_steps_ >= h.plateau_env_steps) {
       return StopReason::kEvalPlateau;
     }

@@ -5,8 +5,9 @@
 // episodes >= success_rate (once the window is full; success_rate 0 = off), mean-action success
 // at the latest periodic evaluation >= eval_success_rate (0 = off), no new best rolling return for
 // plateau_iterations iterations (0 = off), no periodic evaluation in the last plateau_env_steps env
-// steps beat the best evaluation so far by more than plateau_margin_se binomial standard errors
-// (0 = off), or the next iteration would exceed the PPO share.
+// steps beat the best evaluation so far by more than plateau_margin_se binomial standard errors,
+// once the best reached plateau_min_success (plateau_env_steps 0 = off), or the next iteration
+// would exceed the PPO share.
 // With handoff disabled PPO runs until the next iteration would exceed the whole budget (the
 // PPO-only arm). Criteria are checked between iterations.
 #pragma once
