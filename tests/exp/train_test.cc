@@ -377,9 +377,11 @@ TEST(HandoffTracker, EvalPlateauWaitsForAClearGain) {
   EXPECT_EQ(flat.Check(90000, 10), StopReason::kNone);
   flat.ObserveEval(0.39, 3000, 100);
   EXPECT_EQ(flat.Check(90000, 10), StopReason::kNone);
+  // 0.4 is within 2 SE of 0.39: the clock still runs from the last clear gain (at 3000), so the
+  // plateau holds as soon as the floor is reached
   flat.ObserveEval(0.4, 4000, 100);
-  EXPECT_EQ(flat.Check(4999, 10), StopReason::kNone);
-  EXPECT_EQ(flat.Check(5000, 10), StopReason::kEvalPlateau);
+  EXPECT_EQ(flat.eval_best_env_steps(), 3000);
+  EXPECT_EQ(flat.Check(4000, 10), StopReason::kEvalPlateau);
   HandoffTracker h(b);
   EXPECT_EQ(h.Check(5000, 10), StopReason::kNone);  // nothing before the first evaluation
   h.ObserveEval(0.5, 1000, 100);  // best 0.5; 2 SE = 0.1
