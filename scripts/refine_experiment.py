@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parent.parent
 COMMON = ["es.select=best_validation", "es.eval_every=5"]
 # name: (method, --set overrides, what it tests)
 VARIANTS = {
-    "base": ("tdes", [], "the task config as committed"),
+    "base": ("tdes", [], "the task config (--configs) as it stands"),
     "gaussian": ("gaussian", [], "Gaussian ES at the config's settings"),
     "fit-return": ("tdes", ["es.fitness=return"], "H1: undiscounted return"),
     "fit-success": ("tdes", ["es.fitness=success"], "H1: final-step success, ties by return"),
