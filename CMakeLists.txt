@@ -54,6 +54,7 @@ add_custom_target(tdes_source_revision COMMAND ${CMAKE_COMMAND} ${TDES_REVISION_
                   BYPRODUCTS ${TDES_REVISION_SOURCE} VERBATIM)
 
 file(GLOB_RECURSE TDES_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/*.cc)
+list(FILTER TDES_LIB_SOURCES EXCLUDE REGEX "/lib/tdes/viz/")
 add_library(tdes STATIC ${TDES_LIB_SOURCES} ${TDES_REVISION_SOURCE})
 add_library(tdes::tdes ALIAS tdes)
 add_dependencies(tdes tdes_source_revision)
@@ -73,6 +74,16 @@ if(TDES_WITH_MPI)
   target_link_libraries(tdes PUBLIC MPI::MPI_CXX)
 endif()
 
+# rendering (headless EGL + MuJoCo's renderer, PNG and MP4 output) is its own library: only
+# tdes-eval and the tests link it, so training and refinement can never render
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(ZLIB REQUIRED)
+file(GLOB TDES_VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/viz/*.cc)
+add_library(tdes_viz STATIC ${TDES_VIZ_SOURCES})
+add_library(tdes::viz ALIAS tdes_viz)
+target_link_libraries(tdes_viz PUBLIC tdes::tdes PRIVATE OpenGL::EGL ZLIB::ZLIB)
+tdes_set_warnings(tdes_viz)
+
 # thin apps: one folder each, one main.cc
 file(GLOB TDES_APP_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/apps/*)
 foreach(app_dir ${TDES_APP_DIRS})
@@ -83,6 +94,7 @@ foreach(app_dir ${TDES_APP_DIRS})
     tdes_set_warnings(${app})
   endif()
 endforeach()
+target_link_libraries(tdes-eval PRIVATE tdes::viz)
 
 if(TDES_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,8 @@
-// tdes-eval: list tasks, evaluate policies (and, later, statistics over results).
+// tdes-eval: list tasks, evaluate policies (with rollout videos), render task pictures, and
+// compute statistics over results.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -14,6 +16,7 @@
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/stats.h"
 #include "tdes/nn/policy.h"
+#include "tdes/viz/rollout_video.h"
 
 namespace {
 
@@ -34,9 +37,8 @@ int RunTasks(bool json) {
               "control", "steps", "description");
   for (const auto& t : tdes::Tasks()) {
     const auto& s = t.spec;
-    std::printf("%-13s %4d %4d %9.5f %4d %9.5f %6d  %s\n", s.name.c_str(), s.obs_dim,
-                s.action_dim, s.physics_dt, s.decimation, s.control_dt(), s.episode_steps,
-                s.description.c_str());
+    std::printf("%-13s %4d %4d %9.5f %4d %9.5f %6d  %s\n", s.name.c_str(), s.obs_dim, s.action_dim,
+                s.physics_dt, s.decimation, s.control_dt(), s.episode_steps, s.description.c_str());
   }
   return 0;
 }
@@ -49,12 +51,20 @@ struct PolicyArgs {
   std::uint64_t seed = 1000000;
   bool episodes_given = false, seed_given = false;
   int threads = 0;
+  std::string video, camera = tdes::kDefaultCamera, size = "640x480";
+  int video_episodes = 1;
 };
 
-int RunPolicy(PolicyArgs a) {
-  if (a.episodes <= 0) {
-    throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
-  }
+// The policy a command names (a checkpoint's, or the task's scripted or zero policy), with the
+// checkpoint's own eval.episodes and eval.seed where the command line gives none.
+struct ChosenPolicy {
+  const tdes::TaskEntry* task = nullptr;
+  std::string name;
+  tdes::BatchPolicy policy;
+  bool curriculum = false;
+};
+
+ChosenPolicy ChoosePolicy(PolicyArgs& a) {
   if (!(a.action_std_scale >= 0.0) || (a.action_std_scale != 1.0 && !a.stochastic)) {
     throw tdes::UsageError("--action-std-scale needs --stochastic and a value >= 0, got " +
                            std::to_string(a.action_std_scale));
@@ -63,10 +73,10 @@ int RunPolicy(PolicyArgs a) {
     throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
   }
   std::string task_name = a.task;
-  std::string policy_name = a.policy;
+  ChosenPolicy chosen;
+  chosen.name = a.policy;
   int ckpt_obs_dim = 0, ckpt_action_dim = 0;
-  bool curriculum = false;
-  tdes::BatchPolicy policy;
+  tdes::BatchPolicy& policy = chosen.policy;
   if (!a.checkpoint.empty()) {
     // the checkpoint's own policy: deterministic mean actions unless --stochastic
     const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(a.checkpoint, a.task);
@@ -76,17 +86,17 @@ int RunPolicy(PolicyArgs a) {
     if (!a.seed_given) a.seed = eval.value("seed", a.seed);
     // returns under the reward the checkpoint was trained on last (env.curriculum_env_steps)
     tdes::Config run;
-    run.env.curriculum_env_steps =
-        ckpt.config.value("env", nlohmann::json::object()).value("curriculum_env_steps", std::int64_t{0});
-    curriculum = tdes::CurriculumActive(run, ckpt.env_steps.ppo);
+    run.env.curriculum_env_steps = ckpt.config.value("env", nlohmann::json::object())
+                                       .value("curriculum_env_steps", std::int64_t{0});
+    chosen.curriculum = tdes::CurriculumActive(run, ckpt.env_steps.ppo);
     task_name = ckpt.task;
     ckpt_obs_dim = ckpt.obs_dim;
     ckpt_action_dim = ckpt.action_dim;
-    policy_name = a.stochastic ? "checkpoint-stochastic" : "checkpoint";
+    chosen.name = a.stochastic ? "checkpoint-stochastic" : "checkpoint";
     if (a.action_std_scale != 1.0) {
       char scale[32];
       std::snprintf(scale, sizeof scale, "-std-x%g", a.action_std_scale);
-      policy_name += scale;
+      chosen.name += scale;
     }
     auto net = std::make_shared<tdes::Policy>(tdes::PolicyFromCheckpoint(ckpt));
     auto ws = std::make_shared<tdes::PolicyBuffers>();
@@ -111,11 +121,10 @@ int RunPolicy(PolicyArgs a) {
   const tdes::TaskEntry& task = tdes::FindTask(task_name);
   if (!a.checkpoint.empty()) {
     if (task.spec.obs_dim != ckpt_obs_dim || task.spec.action_dim != ckpt_action_dim) {
-      throw tdes::UsageError(a.checkpoint + ": policy maps " + std::to_string(ckpt_obs_dim) +
-                             " observations to " + std::to_string(ckpt_action_dim) +
-                             " actions, but task '" + task_name + "' has " +
-                             std::to_string(task.spec.obs_dim) + " and " +
-                             std::to_string(task.spec.action_dim));
+      throw tdes::UsageError(
+          a.checkpoint + ": policy maps " + std::to_string(ckpt_obs_dim) + " observations to " +
+          std::to_string(ckpt_action_dim) + " actions, but task '" + task_name + "' has " +
+          std::to_string(task.spec.obs_dim) + " and " + std::to_string(task.spec.action_dim));
     }
   } else if (a.policy == "scripted") {
     policy = tdes::ScriptedPolicy();
@@ -124,23 +133,46 @@ int RunPolicy(PolicyArgs a) {
   } else {
     throw tdes::UsageError("unknown policy '" + a.policy + "' (valid: scripted, zero)");
   }
+  chosen.task = &task;
+  return chosen;
+}
+
+int RunPolicy(PolicyArgs a) {
+  if (a.episodes <= 0) {
+    throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
+  }
+  const ChosenPolicy chosen = ChoosePolicy(a);
+  const tdes::TaskEntry& task = *chosen.task;
+  const tdes::SharedModel model = tdes::LoadTaskModel(task);
+  // the video's renderer and encoder are checked before any episode runs
+  std::unique_ptr<tdes::RolloutVideo> video;
+  if (!a.video.empty()) {
+    video = std::make_unique<tdes::RolloutVideo>(
+        task, model,
+        tdes::VideoOptions{.path = a.video,
+                           .camera = a.camera,
+                           .size = tdes::ParseRenderSize(a.size, "--size", true),
+                           .episodes = std::min(a.video_episodes, a.episodes)});
+  }
   tdes::EvalOptions options;
   options.episodes = a.episodes;
   options.seed = a.seed;
   options.threads = a.threads;
   options.diagnose = a.diagnose;
-  options.curriculum = curriculum;
-  tdes::EvalResult result = tdes::Evaluate(task, tdes::LoadTaskModel(task), policy, options);
-  result.policy = policy_name;
+  options.curriculum = chosen.curriculum;
+  if (video) options.watcher = video->watcher();
+  tdes::EvalResult result = tdes::Evaluate(task, model, chosen.policy, options);
+  result.policy = chosen.name;
   const nlohmann::json j = tdes::ToJson(result);
   if (!a.json.empty()) WriteJsonFile(a.json, j);
-  std::printf("%s %s: success %.3f (any %.3f), return %.3f +- %.3f%s, %lld steps, %.0f steps/s, "
-              "%lld unstable resets\n",
-              result.task.c_str(), result.policy.c_str(), result.success_rate,
-              result.success_any_rate, result.mean_return, result.std_return,
-              result.curriculum ? " (under the reward curriculum)" : "",
-              static_cast<long long>(result.env_steps), result.steps_per_second,
-              static_cast<long long>(result.unstable_resets));
+  std::printf(
+      "%s %s: success %.3f (any %.3f), return %.3f +- %.3f%s, %lld steps, %.0f steps/s, "
+      "%lld unstable resets\n",
+      result.task.c_str(), result.policy.c_str(), result.success_rate, result.success_any_rate,
+      result.mean_return, result.std_return,
+      result.curriculum ? " (under the reward curriculum)" : "",
+      static_cast<long long>(result.env_steps), result.steps_per_second,
+      static_cast<long long>(result.unstable_resets));
   if (!result.diagnostics.empty()) {
     std::printf("%-24s %12s %12s %12s %12s\n", "diagnostic", "mean", "final mean", "min", "max");
     for (const tdes::DiagnosticSummary& d : result.diagnostics) {
@@ -148,7 +180,34 @@ int RunPolicy(PolicyArgs a) {
                   d.min, d.max);
     }
   }
+  if (video) {
+    const int frames = video->Write();
+    std::printf("video: %s (%d frames)\n", a.video.c_str(), frames);
+  }
   return 0;
+}
+
+int RunRender(PolicyArgs a, const std::string& out, const std::string& camera,
+              const std::string& size, int step) {
+  const ChosenPolicy chosen = ChoosePolicy(a);
+  tdes::RenderStill(*chosen.task, tdes::LoadTaskModel(*chosen.task), chosen.policy,
+                    {.path = out,
+                     .camera = camera,
+                     .size = tdes::ParseRenderSize(size, "--size", false),
+                     .seed = a.seed,
+                     .curriculum = chosen.curriculum,
+                     .step = step});
+  std::printf("%s\n", out.c_str());
+  return 0;
+}
+
+// --task, --policy, --checkpoint and --seed: which policy runs which episodes
+void AddPolicyChoice(CLI::App* command, PolicyArgs& a) {
+  command->add_option("--task", a.task, "task name (see tdes-eval tasks)");
+  command->add_option("--policy", a.policy, "scripted | zero")->default_val("scripted");
+  command->add_option("--checkpoint", a.checkpoint, "a checkpoint's policy");
+  command->add_option("--seed", a.seed,
+                      "evaluation seed (default: the checkpoint's eval.seed, else 1000000)");
 }
 
 }  // namespace
@@ -166,9 +225,7 @@ int main(int argc, char** argv) {
 
   PolicyArgs pa;
   CLI::App* policy = app.add_subcommand("policy", "evaluate a policy on a task");
-  policy->add_option("--task", pa.task, "task name (see tdes-eval tasks)");
-  policy->add_option("--policy", pa.policy, "scripted | zero")->default_val("scripted");
-  policy->add_option("--checkpoint", pa.checkpoint, "evaluate a checkpoint's policy");
+  AddPolicyChoice(policy, pa);
   policy->add_flag("--stochastic", pa.stochastic,
                    "with --checkpoint: sample actions from the policy's Gaussian (default: mean)");
   policy->add_option("--action-std-scale", pa.action_std_scale,
@@ -176,13 +233,28 @@ int main(int argc, char** argv) {
                      "the mean actions): how much a policy's success depends on its noise");
   policy->add_option("--episodes", pa.episodes,
                      "number of episodes (default: the checkpoint's eval.episodes, else 100)");
-  policy->add_option("--seed", pa.seed,
-                     "evaluation seed (default: the checkpoint's eval.seed, else 1000000)");
   policy->add_option("--threads", pa.threads, "OpenMP threads (0 = all cores)")->default_val(0);
   policy->add_option("--json", pa.json, "write the eval JSON here");
   policy->add_flag("--diagnose", pa.diagnose,
                    "also summarize the task's diagnostics over the episodes (heights, distances, "
                    "grip, joint speeds: mean and range over all steps, mean at the final step)");
+  policy->add_option("--video", pa.video,
+                     "also write an H.264 MP4 of the first episodes, one frame per env step");
+  policy->add_option("--video-episodes", pa.video_episodes,
+                     "how many episodes the video shows, one after the other (default 1)");
+  policy->add_option("--camera", pa.camera, "the scene camera of the video (default overview)");
+  policy->add_option("--size", pa.size, "the video's WxH, both even (default 640x480)");
+
+  PolicyArgs ra;
+  std::string render_out, render_camera = tdes::kDefaultCamera, render_size = "640x480";
+  int render_step = -1;
+  CLI::App* render = app.add_subcommand("render", "write a PNG picture of a policy's episode");
+  AddPolicyChoice(render, ra);
+  render->add_option("--out", render_out, "the PNG to write")->required();
+  render->add_option("--camera", render_camera, "the scene camera (default overview)");
+  render->add_option("--size", render_size, "WxH (default 640x480)");
+  render->add_option("--step", render_step,
+                     "the env step to show, 1-based (default: the episode's last)");
 
   tdes::StatsCommand sc;
   CLI::App* stats = app.add_subcommand("stats", "rliable-style statistics over a results CSV");
@@ -200,6 +272,10 @@ int main(int argc, char** argv) {
     tdes::SetLogLevel(log_level);
     if (*tasks) return RunTasks(tasks_json);
     if (*stats) return tdes::RunStatsCommand(sc);
+    if (*render) {
+      ra.seed_given = render->count("--seed") > 0;
+      return RunRender(ra, render_out, render_camera, render_size, render_step);
+    }
     pa.episodes_given = policy->count("--episodes") > 0;
     pa.seed_given = policy->count("--seed") > 0;
     return RunPolicy(pa);

@@ -29,6 +29,11 @@
   <option timestep="0.008333333333333333" integrator="implicit" cone="elliptic" impratio="10"/>
   <size nstack="100000" nconmax="80" njmax="400"/>
   <include file="panda_servos.xml"/>
+  <!-- a gradient sky behind the scene in pictures and videos (no effect on the physics) -->
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.75" rgb2="0.15 0.18 0.22"
+             width="32" height="192"/>
+  </asset>
 
   <default>
     <default class="cabinet">
@@ -41,6 +46,9 @@
   </default>
 
   <worldbody>
+    <!-- overview: arm and cabinet from the side, the drawer sliding across the picture
+         (tdes-eval render and --video) -->
+    <camera name="overview" pos="0.05 -1.5 1.25" xyaxes="0.939 -0.344 0.000 0.146 0.399 0.905"/>
     <light pos="0 0 2.5" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="0 0 0.05" rgba="0.3 0.3 0.3 1"/>
 

@@ -26,6 +26,11 @@
   <option timestep="0.00208333333333333333" integrator="implicit" cone="elliptic" impratio="10"/>
   <size nstack="150000" nconmax="120" njmax="600"/>
   <include file="panda_motors.xml"/>
+  <!-- a gradient sky behind the scene in pictures and videos (no effect on the physics) -->
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.75" rgb2="0.15 0.18 0.22"
+             width="32" height="192"/>
+  </asset>
 
   <default>
     <default class="hole">
@@ -35,6 +40,8 @@
   </default>
 
   <worldbody>
+    <!-- overview: hand, peg and hole up close (tdes-eval render and --video) -->
+    <camera name="overview" pos="1.25 -0.8 0.6" xyaxes="0.730 0.684 0 -0.234 0.250 0.939"/>
     <light pos="0 0 2" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 -1.05" rgba="0.3 0.3 0.3 1"/>
     <geom name="table" type="box" size="0.55 0.7 0.025" pos="0.45 0 -0.025" rgba="0.6 0.5 0.4 1"/>

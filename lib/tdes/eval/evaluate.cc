@@ -69,7 +69,14 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   envs.SetCurriculum(options.curriculum);
   envs.Reset();
   std::vector<DiagnosticSums> running(options.diagnose ? num_envs : 0);
-  if (options.diagnose) envs.set_step_hook([&](int i, const MjEnv& env) { running[i].Add(env); });
+  EpisodeWatcher* watcher = options.watcher;
+  if (watcher != nullptr) watcher->OnStart(envs);
+  if (options.diagnose || watcher != nullptr) {
+    envs.set_step_hook([&](int i, const MjEnv& env) {
+      if (options.diagnose) running[i].Add(env);
+      if (watcher != nullptr) watcher->OnState(i, env);
+    });
+  }
   DiagnosticSums total;
 
   // env i owes the episodes k = i, i + B, i + 2B, ... below N
@@ -85,6 +92,7 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   while (remaining > 0) {
     policy(envs, envs.observations(), actions);
     envs.Step(actions);
+    if (watcher != nullptr) watcher->OnStep(envs);
     for (const EpisodeRecord& ep : envs.finished_episodes()) {
       if (options.diagnose) {
         DiagnosticSums& episode = running[ep.env];
@@ -128,8 +136,8 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   return r;
 }
 
-EvalResult EvaluateMeanActions(const TaskEntry& task, const SharedModel& model, const Policy& policy,
-                               const EvalOptions& options) {
+EvalResult EvaluateMeanActions(const TaskEntry& task, const SharedModel& model,
+                               const Policy& policy, const EvalOptions& options) {
   PolicyBuffers ws;
   const BatchPolicy act = [&](VecEnv&, const RowMatrix& obs, RowMatrix& actions) {
     policy.Act(obs, actions, ws);

@@ -9,10 +9,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "tdes/core/config.h"
 #include "tdes/env/vec_env.h"
@@ -23,14 +22,29 @@ namespace tdes {
 // Maps the current observations of all envs to actions (num_envs x action_dim).
 using BatchPolicy = std::function<void(VecEnv& envs, const RowMatrix& obs, RowMatrix& actions)>;
 
+// Watches an evaluation's episodes without changing them (tdes-eval's --video records the first
+// few). Evaluate calls OnStart once after the first reset; OnState from the stepping threads for
+// env i only, on its post-step state before an auto-reset (a watcher may write only its own slot
+// i there); and OnStep on the calling thread after each VecEnv::Step, where rewards(), success(),
+// terminated() and truncated() describe the step. Env i runs the episodes k = i, i + B, i + 2B,
+// ... (B = envs.num_envs()).
+class EpisodeWatcher {
+ public:
+  virtual ~EpisodeWatcher() = default;
+  virtual void OnStart(const VecEnv& envs) = 0;
+  virtual void OnState(int env, const MjEnv& state) = 0;
+  virtual void OnStep(const VecEnv& envs) = 0;
+};
+
 struct EvalOptions {
   int episodes = 100;
   std::uint64_t seed = 1000000;
   Stream stream = Stream::kEvalEnv;  // kValidationEnv for the periodic evaluations
   int threads = 0;
   int max_envs = 256;
-  bool diagnose = false;  // summarize the task's MjEnv::Diagnose quantities over the episodes
+  bool diagnose = false;    // summarize the task's MjEnv::Diagnose quantities over the episodes
   bool curriculum = false;  // the task's reward curriculum on (returns only; success ignores it)
+  EpisodeWatcher* watcher = nullptr;  // not owned; null = none
 };
 
 // The periodic evaluation a run config asks for (PPO's ppo.eval_every, ES's es.eval_every):
@@ -76,8 +90,8 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
                     const EvalOptions& options);
 
 // a trained policy with deterministic mean actions (how every checkpoint is measured)
-EvalResult EvaluateMeanActions(const TaskEntry& task, const SharedModel& model, const Policy& policy,
-                               const EvalOptions& options);
+EvalResult EvaluateMeanActions(const TaskEntry& task, const SharedModel& model,
+                               const Policy& policy, const EvalOptions& options);
 
 // the task's scripted expert, and the all-zero action
 BatchPolicy ScriptedPolicy();
