@@ -11,6 +11,9 @@ packages=(
   # libraries
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # pictures and videos (tdes-eval render, --video): EGL on Mesa's surfaceless platform with the
+  # llvmpipe software rasterizer, zlib for PNG, ffmpeg (libx264) for H.264 MP4 and ffprobe in tests
+  libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev zlib1g-dev ffmpeg
   # distributed ES
   libopenmpi-dev openmpi-bin
   # python helpers (figures, references in benchmarks), for /usr/bin/python3

@@ -3,7 +3,7 @@
 # policy), then runs a small version of the paper's study on reach: PPO pretraining until handoff
 # once per seed, that checkpoint refined by Gaussian ES, TD-ES and variance-matched Gaussian ES
 # with the rest of the budget, PPO alone trained to the same budget, every policy evaluated on the
-# same eval seeds, then the statistics tables and figures.
+# same eval seeds, then the statistics tables and figures, and a video of a refined policy.
 # Usage: scripts/quickstart.sh [--ci]
 #   --ci: the smoke version (configs/smoke/, 2 seeds, seconds per run) that CI runs; it checks that
 #         results, stats and figures were produced. Not a learning result.
@@ -52,4 +52,11 @@ else
     --set budget.total_env_steps=1200000 --set budget.handoff.success_rate=0.3 \
     --set ppo.eval_every=200 --set es.eval_every=10
 fi
+# one look at a refined policy: seed 0's TD-ES policy on the first test episode, headless
+refined=$study/reach/seed0/tdes
+ckpt=$refined/$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["checkpoint"])' "$refined/summary.json")
+"$eval_bin" --log-level warn policy --checkpoint "$ckpt" --episodes 1 --seed 2000000 --threads 1 \
+  --json "$refined/video-episode.json" --video "$refined/eval.mp4" --size 320x240 >/dev/null
+[[ -s $refined/eval.mp4 ]] || { echo "quickstart: no video at $refined/eval.mp4" >&2; exit 1; }
 echo "sanity JSON in $out/sanity; study in $study (results.csv, stats.md, figures/)"
+echo "video of the refined reach policy (seed 0, TD-ES): $refined/eval.mp4"
