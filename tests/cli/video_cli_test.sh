@@ -31,7 +31,7 @@ for want in codec_name=h264 pix_fmt=yuv420p width=128 height=96 nb_read_frames=5
 done
 
 # a picture of the expert's last step
-"$EVAL" render --task peg_insert --policy scripted --size 160x120 --out "$tmp/s.png" > /dev/null
+"$EVAL" render --task reach --policy scripted --size 160x120 --out "$tmp/s.png" > /dev/null
 probe=$(ffprobe -v error -show_entries stream=codec_name,width,height -of default=noprint_wrappers=1 "$tmp/s.png")
 [[ $probe == $'codec_name=png\nwidth=160\nheight=120' ]] || fail "render PNG: $probe"
 
