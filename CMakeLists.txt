@@ -21,6 +21,17 @@ option(TDES_WERROR "Treat warnings as errors" OFF)
 option(TDES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TDES_WITH_MPI "Build tdes-refine with OpenMPI for multi-process ES" ON)
 option(TDES_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(TDES_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
+
+# every object is instrumented for libFuzzer's coverage and the sanitizers; tests/fuzz links the
+# fuzzer's main
+if(TDES_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TDES_FUZZ needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Eigen's GEMM kernels get AVX2/AVX-512 and FMA instead of SSE2: the PPO update runs about 2x
 # faster (docs/benchmarks.md). Floating-point results then depend on the instruction set, so a
@@ -90,4 +101,7 @@ if(TDES_BUILD_TESTS)
 endif()
 if(TDES_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(TDES_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,6 +1,7 @@
 // tdes-eval: list tasks, evaluate policies (and, later, statistics over results).
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "tdes/core/app.h"
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/env/registry.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/stats.h"
@@ -55,10 +57,12 @@ int RunPolicy(PolicyArgs a) {
   if (a.episodes <= 0) {
     throw tdes::UsageError("--episodes must be positive, got " + std::to_string(a.episodes));
   }
-  if (!(a.action_std_scale >= 0.0) || (a.action_std_scale != 1.0 && !a.stochastic)) {
-    throw tdes::UsageError("--action-std-scale needs --stochastic and a value >= 0, got " +
+  if (!(a.action_std_scale >= 0.0) || !std::isfinite(a.action_std_scale) ||
+      (a.action_std_scale != 1.0 && !a.stochastic)) {
+    throw tdes::UsageError("--action-std-scale needs --stochastic and a finite value >= 0, got " +
                            std::to_string(a.action_std_scale));
   }
+  tdes::RequireThreads(a.threads, "--threads");
   if (a.checkpoint.empty() && a.task.empty()) {
     throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
   }

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores");
   app.add_option("--out", out, "run folder (default runs/<task>-<method>-seed<seed>)");
   app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
-  app.add_flag("--force", force, "overwrite an existing run folder");
+  app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
   auto* noise_opt = app.add_option("--sample-noise", sample_noise,
                                    "print N draws of sigma x u of the configured law and exit");
   auto* diag_opt = app.add_option("--diagnose-variance", diagnose,

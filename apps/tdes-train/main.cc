@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores (overrides threads)");
   app.add_option("--out", out, "run folder (default runs/<task>-seed<seed>)");
   app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
-  app.add_flag("--force", force, "overwrite an existing run folder");
+  app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
 
   return tdes::RunApp(app, argc, argv, [&] {
@@ -45,7 +45,6 @@ int main(int argc, char** argv) {
     options.force = force;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;
     options.stop_requested = [] { return tdes::StopSignal() != 0; };
-    tdes::CheckRunFolder(options.out, resume, force);
 
     tdes::InstallStopSignals();
     const tdes::TrainResult r = tdes::RunTraining(options);

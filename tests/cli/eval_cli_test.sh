@@ -67,4 +67,14 @@ expect_usage "zero episodes" "episodes" "$EVAL" policy --task reach --episodes 0
 expect_usage "no subcommand" "error" "$EVAL"
 TDES_ASSET_DIR=$tmp/nowhere expect_usage "missing asset" "missing asset" \
   "$EVAL" policy --task reach --policy zero --episodes 1
+# bounded threads, finite noise scale, files that are not checkpoints
+expect_usage "too many threads" "--threads = 10000: expected 0 (all cores) to" \
+  "$EVAL" policy --task reach --policy zero --episodes 1 --threads 10000
+expect_usage "infinite noise scale" "finite value" \
+  "$EVAL" policy --task reach --stochastic --action-std-scale inf
+expect_usage "a folder as checkpoint" "is a folder, expected a checkpoint file" \
+  "$EVAL" policy --checkpoint "$tmp"
+/usr/bin/python3 -c "import sys; sys.stdout.buffer.write(b'\\xa1\\x61x' + b'\\x81' * 300000 + b'\\x00')" > "$tmp/deep.ckpt"
+expect_usage "a deeply nested checkpoint" "nested deeper than 64 levels" \
+  "$EVAL" policy --checkpoint "$tmp/deep.ckpt"
 echo "eval_cli_test: ok"

@@ -38,6 +38,15 @@ expect_usage shapes "${common[@]}" --set 'ppo.actor.hidden=[16]'
 expect_usage task "${common[@]}" --set task=lift_cube
 expect_usage missing --config "$cfg" --from "$work/none.ckpt" --out "$work/bad"
 grep -q "ppo.actor\|actor" "$work/err.txt" || true
+# requests past the machine's memory are refused before allocating, naming the figure
+expect_usage noise_memory --sample-noise 9000000000000000000
+grep -q "sample-noise 9000000000000000000 needs about 72 EB, more than the" "$work/err.txt" || fail "noise memory: $(cat "$work/err.txt")"
+expect_usage diagnose_memory --config "$cfg" --from "$ckpt" --diagnose-variance 2000000000
+grep -q "diagnose-variance 2000000000 (estimates of .* parameters) needs about" "$work/err.txt" || fail "diagnose memory: $(cat "$work/err.txt")"
+expect_usage threads "${common[@]}" --threads 100000
+grep -q "threads = 100000: expected 0 (all cores) to" "$work/err.txt" || fail "threads: $(cat "$work/err.txt")"
+# seeds take the whole unsigned 64-bit range
+"$refine" --sample-noise 3 --seed 18446744073709551615 > "$work/s.txt" 2> "$work/err.txt" || fail "seed 2^64-1: $(cat "$work/err.txt")"
 
 # --sample-noise: N lines of sigma * u, bounded by sigma for tdes
 "$refine" --sample-noise 2000 --set es.sigma=0.1 > "$work/noise.txt" || fail "sample-noise"

@@ -67,5 +67,20 @@ cmp -s "$tmp/s.md" "$tmp/stdout" || { echo "FAIL stdout differs from --markdown"
   --reps 2000 --seed 5 --json "$tmp/s2.json" >/dev/null
 cmp -s "$tmp/s.json" "$tmp/s2.json" || { echo "FAIL same seed, different JSON"; fail=1; }
 
+# a byte-order mark at the head of the file is not part of the first column name
+printf '\xef\xbb\xbftask,method,seed,success_rate\nreach,ppo,0,0.5\nreach,ppo,1,0.7\n' > "$tmp/bom.csv"
+"$bin" --log-level warn stats --results "$tmp/bom.csv" --reps 10 >"$tmp/out" 2>"$tmp/err" ||
+  { echo "FAIL a CSV with a byte-order mark:"; cat "$tmp/err"; fail=1; }
+# a cell with a single run is computed but warned about
+printf 'task,method,seed,success_rate\nreach,ppo,0,0.5\nreach,tdes,0,0.7\nreach,tdes,1,0.9\n' > "$tmp/one.csv"
+"$bin" stats --results "$tmp/one.csv" --reps 10 >"$tmp/out" 2>"$tmp/err" ||
+  { echo "FAIL single-run cell exit"; fail=1; }
+grep -q "ppo on reach has a single run" "$tmp/err" ||
+  { echo "FAIL no single-run warning:"; cat "$tmp/err"; fail=1; }
+grep -q "tdes on reach has a single run" "$tmp/err" && { echo "FAIL warned about a two-run cell"; fail=1; }
+# a folder or a device given as the results file
+expect_usage folder "is a folder, expected a results file" --results "$tmp"
+expect_usage device "is not a regular file" --results /dev/zero
+
 [[ $fail -eq 0 ]] && echo "stats CLI: all checks passed"
 exit $fail

@@ -44,6 +44,15 @@ set -e
 [ "$rc" -eq 2 ] && [ "$rc2" -eq 2 ] || fail "unknown task / missing file exit $rc $rc2"
 grep -q "unknown task 'nope'" "$tmp/err" || fail "unknown task message"
 grep -q "missing.yaml: cannot read config file" "$tmp/err" || fail "missing file message"
+# more envs than memory holds: refused before any is made, naming the figure
+set +e
+"$TRAIN" --config "$tmp/cfg.yaml" --set env.num_envs=1048576 --set ppo.steps_per_env=1 --set budget.total_env_steps=1e9 --out "$tmp/bad" 2> "$tmp/err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "env.num_envs 2^20 exit $rc: $(cat "$tmp/err")"
+grep -q "1048576 envs (.* of simulation state each) needs about .* TB, more than the" "$tmp/err" || fail "num_envs message: $(cat "$tmp/err")"
+[ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "num_envs: more than one line: $(cat "$tmp/err")"
+[ ! -e "$tmp/bad" ] || fail "a refused num_envs created the run folder"
 
 "$TRAIN" --config "$tmp/cfg.yaml" --out "$tmp/a" --log-level warn > /dev/null
 
@@ -92,7 +101,21 @@ rc=$?
 set -e
 [ "$rc" -eq 130 ] || fail "double SIGINT gave exit $rc, expected 130"
 grep -q "interrupted after iteration" "$tmp/d.err" || fail "double SIGINT killed the run: $(cat "$tmp/d.err")"
-"$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c" --log-level warn > /dev/null
+# a damaged metrics line (not a torn final one) stops the resume, naming the line, changing nothing
+cp -r "$tmp/c" "$tmp/c2"
+sed -i '1s/.*/{"iteration": 1, "trunc/' "$tmp/c2/metrics.jsonl"
+cp "$tmp/c2/metrics.jsonl" "$tmp/c2.metrics"
+set +e
+"$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c2" 2> "$tmp/err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "damaged metrics resume exit $rc"
+grep -q "c2/metrics.jsonl:1: damaged metrics line" "$tmp/err" || fail "damaged metrics message: $(cat "$tmp/err")"
+cmp "$tmp/c2/metrics.jsonl" "$tmp/c2.metrics" || fail "a refused resume rewrote metrics.jsonl"
+# a torn final line (a write cut short) is dropped and the resume is still bit-identical
+printf '{"iteration": 99, "mean_ret' >> "$tmp/c/metrics.jsonl"
+"$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c" --log-level warn > /dev/null 2> "$tmp/err"
+grep -q "dropping a torn final line" "$tmp/err" || fail "torn final line: no warning: $(cat "$tmp/err")"
 cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/c/checkpoints/final.ckpt" || fail "SIGTERM-resumed run differs"
 [ "$(wc -l < "$tmp/c/metrics.jsonl")" -eq 40 ] || fail "metrics lines $(wc -l < "$tmp/c/metrics.jsonl")"
 
@@ -124,4 +147,18 @@ rc=$?
 set -e
 [ "$rc" -eq 2 ] || fail "torn checkpoint exit $rc"
 grep -q "truncated or corrupt" "$tmp/err" || fail "torn message: $(cat "$tmp/err")"
+# under a file-size limit the write fails as an error (exit 1, one line), not SIGXFSZ; no .tmp is
+# left and the last checkpoint written stays readable
+set +e
+(ulimit -f 24; exec "$TRAIN" --config "$tmp/cfg.yaml" --set ppo.checkpoint_every=1 --out "$tmp/fsz" --log-level warn) > /dev/null 2> "$tmp/err"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "file-size limit exit $rc: $(cat "$tmp/err")"
+[ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "error: cannot write .*: File too large" "$tmp/err" \
+  || fail "file-size limit message: $(cat "$tmp/err")"
+[ -z "$(find "$tmp/fsz" -name '*.tmp')" ] || fail "a failed write left a .tmp: $(find "$tmp/fsz" -name '*.tmp')"
+if [ -f "$tmp/fsz/checkpoints/latest.ckpt" ]; then
+  "$EVAL" policy --checkpoint "$tmp/fsz/checkpoints/latest.ckpt" --episodes 1 > /dev/null \
+    || fail "the checkpoint before the failed write is unreadable"
+fi
 echo "ok"

@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include "tdes/core/error.h"
 
@@ -158,6 +161,57 @@ TEST(Checkpoint, BadFilesFailWithClearMessages) {
   j = CheckpointToJson(Sample());
   j["format"] = "something";
   EXPECT_THROW(CheckpointFromJson(j, "fmt"), UsageError);
+}
+
+TEST(Checkpoint, DeeplyNestedCborIsRefusedWithoutRecursingIntoIt) {
+  // a map holding 200000 nested one-element lists: the recursive reader would overflow the stack
+  const fs::path p = TempPath("deep.ckpt");
+  std::string bytes = "\xa1\x61x";
+  bytes += std::string(200000, '\x81');
+  bytes += '\x00';
+  std::ofstream(p, std::ios::binary) << bytes;
+  EXPECT_NE(LoadError(p).find("CBOR nested deeper than 64 levels"), std::string::npos)
+      << LoadError(p);
+  // the same with maps
+  std::string maps;
+  for (int i = 0; i < 100000; ++i) maps += "\xa1\x61k";
+  maps += '\x00';
+  std::ofstream(p, std::ios::binary) << maps;
+  EXPECT_NE(LoadError(p).find("nested deeper"), std::string::npos) << LoadError(p);
+  // a real checkpoint is far shallower
+  SaveCheckpoint(Sample(), p);
+  EXPECT_EQ(LoadError(p), "");
+}
+
+TEST(Checkpoint, AFolderOrADeviceIsNotACheckpoint) {
+  const fs::path dir = TempPath("folder.ckpt");
+  fs::create_directories(dir);
+  EXPECT_EQ(LoadError(dir), dir.string() + ": is a folder, expected a checkpoint file");
+  EXPECT_EQ(LoadError("/dev/zero"),
+            "/dev/zero: is not a regular file (a device, pipe or socket), expected a checkpoint file");
+  EXPECT_THROW(FileHash(dir), UsageError);
+}
+
+TEST(Checkpoint, AFailedAtomicWriteRemovesItsTempFileAndKeepsThePreviousFile) {
+  const fs::path p = TempPath("limited.bin");
+  WriteFileAtomic(p, "previous");
+  // under a file-size limit (SIGXFSZ ignored, as the apps do) the write fails with EFBIG
+  EXPECT_EXIT(
+      {
+        std::signal(SIGXFSZ, SIG_IGN);
+        const rlimit limit{4096, 4096};
+        setrlimit(RLIMIT_FSIZE, &limit);
+        try {
+          WriteFileAtomic(p, std::string(1 << 20, 'x'));
+        } catch (const RuntimeError& e) {
+          const bool named = std::string(e.what()).find("cannot write " + p.string() + ": File too large") != std::string::npos;
+          std::_Exit(named && !fs::exists(p.string() + ".tmp") ? 3 : 4);
+        }
+        std::_Exit(5);
+      },
+      ::testing::ExitedWithCode(3), "");
+  EXPECT_EQ(Bytes(p), "previous");
+  EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
 }
 
 TEST(Checkpoint, DimensionAndFinitenessChecks) {

@@ -112,6 +112,52 @@ TEST(Config, SetOverridesAndNamesTheOverrideInErrors) {
   EXPECT_NE(ErrorOf("task: reach\n", {"novalue"}).find("expected key.path=value"), std::string::npos);
 }
 
+TEST(Config, ASetOfAListIsBlamedOnTheSetNotTheFile) {
+  EXPECT_EQ(ErrorOf("task: reach\n", {"ppo.init_std=[1, -1]"}),
+            "--set ppo.init_std=[1, -1]: ppo.init_std[1]: expected a number > 0, got -1");
+  EXPECT_EQ(ErrorOf("task: reach\nppo: {actor: {hidden: [8]}}\n", {"ppo.actor.hidden=[8, 0]"}),
+            "--set ppo.actor.hidden=[8, 0]: ppo.actor.hidden[1]: expected an integer in [1, 65536], got 0");
+}
+
+TEST(Config, DuplicateAndComplexKeysAreErrorsNamingTheLine) {
+  EXPECT_EQ(ErrorOf("task: reach\nseed: 1\nseed: 2\n"),
+            "test.yaml:3:1: seed: duplicate key (first at line 2)");
+  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: 2\n  clip: 0.1\n  epochs: 3\n"),
+            "test.yaml:5:3: ppo.epochs: duplicate key (first at line 3)");
+  EXPECT_EQ(ErrorOf("task: reach\n? [a, b]\n: 1\n"),
+            "test.yaml:2:3: (top level): a key must be a plain name, got a list as a key");
+  EXPECT_EQ(ErrorOf("task: reach\nppo: {{x: 1}: 2}\n"),
+            "test.yaml:2:7: ppo: a key must be a plain name, got a map as a key");
+}
+
+TEST(Config, SeedsTakeTheWholeUnsigned64BitRange) {
+  EXPECT_EQ(ParseConfig("task: reach\nseed: 9223372036854775808\n", "t").seed, 9223372036854775808ull);
+  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"seed=18446744073709551615"}).seed,
+            18446744073709551615ull);
+  EXPECT_EQ(ParseConfig("task: reach\neval: {seed: 5e3}\n", "t").eval.seed, 5000u);
+  EXPECT_EQ(ErrorOf("task: reach\nseed: 18446744073709551616\n"),
+            "test.yaml:2:7: seed: expected an integer in [0, 18446744073709551615], got "
+            "'18446744073709551616'");
+  EXPECT_EQ(ErrorOf("task: reach\nseed: -1\n"),
+            "test.yaml:2:7: seed: expected an integer in [0, 18446744073709551615], got -1");
+  // a seed past 2^63 survives the resolved config's round trip
+  Config c = ParseConfig("task: reach\n", "t");
+  c.seed = 18446744073709551615ull;
+  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "json").seed, c.seed);
+  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "y").seed, c.seed);
+}
+
+TEST(Config, ADirectoryOrADeviceIsNotAConfigFile) {
+  try {
+    LoadConfig("/dev/null");
+    ADD_FAILURE();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "/dev/null: is not a regular file (a device, pipe or socket), expected a config file");
+  }
+  EXPECT_THROW(LoadConfig(std::filesystem::temp_directory_path()), UsageError);
+}
+
 TEST(Config, ResolvedYamlAndJsonRoundTripExactly) {
   Config c = ParseConfig("task: reach\n", "t.yaml");
   c.ppo.learning_rate = 0.1 + 0.2;  // not a short decimal

@@ -77,6 +77,24 @@ TEST(ResultsCsv, UnreadableFileIsAUsageError) {
   }
 }
 
+TEST(ResultsCsv, AByteOrderMarkIsNotPartOfTheHeader) {
+  const ResultsTable t = ParseResultsCsv("\xEF\xBB\xBFtask,method,seed,success_rate\nreach,ppo,0,0.5\n",
+                                         "r.csv");
+  ASSERT_EQ(t.tasks.size(), 1u);
+  EXPECT_EQ(t.tasks[0], "reach");
+  EXPECT_EQ(t.scores[0][0][0], 0.5);
+}
+
+TEST(ResultsCsv, ADeviceIsNotAResultsFile) {
+  try {
+    ReadResultsCsv("/dev/zero");
+    ADD_FAILURE() << "read /dev/zero";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "/dev/zero: is not a regular file (a device, pipe or socket), expected a results file");
+  }
+}
+
 TEST(ResultsCsv, ReadsTheFixture) {
   const ResultsTable t = ReadResultsCsv(TDES_TEST_DATA_DIR "/stats/fixture.csv");
   EXPECT_EQ(t.rows, 45);

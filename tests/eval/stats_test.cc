@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 
 #include "tdes/core/error.h"
@@ -35,6 +37,47 @@ TEST(Stats, MeanAndSampleStd) {
   EXPECT_NEAR(SampleStd(x), std::sqrt(32.0 / 7.0), kTol);
   EXPECT_TRUE(std::isnan(SampleStd(std::vector<double>{0.5})));
   EXPECT_EQ(SampleStd(std::vector<double>{0.5, 0.5}), 0.0);
+}
+
+// the definition: every pair of runs, a tie counting half
+double PairwiseProbabilityOfImprovement(const std::vector<double>& x, const std::vector<double>& y) {
+  double u = 0.0;
+  for (const double a : x) {
+    for (const double b : y) u += a > b ? 1.0 : (a == b ? 0.5 : 0.0);
+  }
+  return u / (static_cast<double>(x.size()) * static_cast<double>(y.size()));
+}
+
+TEST(Stats, ProbabilityOfImprovementEqualsThePairwiseDefinitionBitForBit) {
+  std::mt19937_64 gen(7);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int nx = 1 + static_cast<int>(gen() % 40), ny = 1 + static_cast<int>(gen() % 40);
+    // few distinct values on even trials (many ties), continuous ones on odd trials
+    const auto draw = [&] {
+      return trial % 2 == 0 ? static_cast<double>(gen() % 5) / 4.0
+                            : std::uniform_real_distribution<double>(0.0, 1.0)(gen);
+    };
+    std::vector<double> x(nx), y(ny);
+    for (double& v : x) v = draw();
+    for (double& v : y) v = draw();
+    EXPECT_EQ(ProbabilityOfImprovement(x, y), PairwiseProbabilityOfImprovement(x, y)) << trial;
+  }
+}
+
+TEST(Stats, ProbabilityOfImprovementIsNotQuadratic) {
+  // 300000 runs a side: 9e10 pairs, a minute or more pairwise
+  std::vector<double> x(300000), y(300000);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = static_cast<double>((i * 7919) % 1000) / 1000.0;
+    y[i] = static_cast<double>((i * 104729) % 997) / 997.0;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const double p = ProbabilityOfImprovement(x, y);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GT(p, 0.4);
+  EXPECT_LT(p, 0.6);
+  EXPECT_LT(seconds, 3.0);
 }
 
 TEST(Stats, TrimMeanCutsIntOfAQuarterFromEachEnd) {
@@ -90,6 +133,23 @@ TEST(Stats, SummaryOfOneRunHasNoStd) {
 // --- the bootstrap -----------------------------------------------------------------------------
 
 ResultsTable Table(const std::string& csv) { return ParseResultsCsv(csv, "test.csv"); }
+
+TEST(Stats, BootstrapMemoryIsCheckedBeforeAllocating) {
+  // 300 methods: 89700 pairs x 10^7 reps of 8 bytes, about 7 TB
+  std::string csv = "task,method,seed,success_rate\n";
+  for (int m = 0; m < 300; ++m) csv += "a,m" + std::to_string(m) + ",0,0.5\n";
+  StatsOptions o;
+  o.reps = 10000000;
+  try {
+    ComputeStats(Table(csv), o);
+    ADD_FAILURE() << "no error";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("the bootstrap (--reps 10000000 x (4 x 300 methods + 89700 pairs)"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find(" TB, more than the "), std::string::npos) << e.what();
+  }
+}
 
 TEST(Stats, BootstrapOfSingleRunsIsAPoint) {
   // one run per task: every resample equals the data, so every CI collapses onto its estimate

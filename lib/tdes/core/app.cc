@@ -11,6 +11,7 @@
 
 #include "tdes/core/build_isa.h"
 #include "tdes/core/error.h"
+#include "tdes/core/mujoco.h"
 #include "tdes/core/source_revision.h"
 
 namespace tdes {
@@ -53,6 +54,9 @@ std::string VersionText(const std::string& app_name) {
 }
 
 int RunApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  // a write past a file-size limit fails with EFBIG and is reported instead of killing the app
+  std::signal(SIGXFSZ, SIG_IGN);
+  InstallMujocoHandlers();
   app.set_version_flag("--version", VersionText(app.get_name()),
                        "print the source revision, MuJoCo version and instruction set, then exit");
   try {

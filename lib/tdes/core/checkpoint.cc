@@ -13,11 +13,16 @@
 #include <sstream>
 
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 
 namespace tdes {
 namespace {
 
 using json = nlohmann::json;
+
+// the deepest nesting of maps and lists a checkpoint may hold (tdes writes about 6 levels); the
+// reader refuses deeper documents before descending into them
+constexpr int kMaxCborDepth = 64;
 
 std::uint64_t Fnv1a(const std::uint8_t* data, std::size_t n) {
   std::uint64_t h = 0xcbf29ce484222325ull;
@@ -135,6 +140,33 @@ std::vector<std::pair<std::string, int>> TermsFromJson(const Reader& r, const js
   }
   return terms;
 }
+
+// builds the document like json::from_cbor, refusing nesting deeper than kMaxCborDepth before
+// the (recursive) reader descends into it
+class CborDepthLimit : public nlohmann::detail::json_sax_dom_parser<json> {
+ public:
+  explicit CborDepthLimit(json& result) : json_sax_dom_parser(result, true) {}
+  bool start_object(std::size_t n) { return Enter() && json_sax_dom_parser::start_object(n); }
+  bool end_object() {
+    --depth_;
+    return json_sax_dom_parser::end_object();
+  }
+  bool start_array(std::size_t n) { return Enter() && json_sax_dom_parser::start_array(n); }
+  bool end_array() {
+    --depth_;
+    return json_sax_dom_parser::end_array();
+  }
+  bool too_deep() const { return too_deep_; }
+
+ private:
+  bool Enter() {
+    if (++depth_ <= kMaxCborDepth) return true;
+    too_deep_ = true;
+    return false;
+  }
+  int depth_ = 0;
+  bool too_deep_ = false;
+};
 
 std::uint64_t DocumentChecksum(json j) {
   j["checksum"] = 0;
@@ -332,30 +364,42 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   return c;
 }
 
+// on any failure (a full disk, a file-size limit) the temp file is removed and the previous file
+// at path is left as it was
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& bytes) {
   const std::filesystem::path tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw RuntimeError("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw RuntimeError("cannot write " + path.string() + ": " + std::strerror(errno));
+  // on any failure the temp file goes and the previous file stays as it was
+  const auto fail = [&](const std::string& what, int err) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw RuntimeError("cannot " + what + " " + path.string() + ": " + std::strerror(err));
+  };
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      throw RuntimeError("cannot write " + tmp.string() + ": " + err);
+      fail("write", errno);
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    throw RuntimeError("cannot flush " + tmp.string() + ": " + std::strerror(errno));
+  if (::fsync(fd) != 0) fail("flush", errno);
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw RuntimeError("cannot flush " + path.string() + ": " + std::strerror(err));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw RuntimeError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw RuntimeError("cannot rename " + tmp.string() + " to " + path.string() + ": " +
+                       std::strerror(err));
+  }
   // make the rename itself durable
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
     ::fsync(dfd);
     ::close(dfd);
@@ -367,19 +411,38 @@ void SaveCheckpoint(const Checkpoint& c, const std::filesystem::path& path) {
   WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
+namespace {
+
+json ParseCbor(const std::vector<std::uint8_t>& bytes, const std::string& source) {
+  json j;
+  CborDepthLimit sax(j);
+  bool ok = false;
+  try {
+    ok = json::sax_parse(bytes, &sax, json::input_format_t::cbor);
+  } catch (const json::exception& e) {
+    throw UsageError(source + ": not a readable tdes checkpoint (truncated or corrupt CBOR: " +
+                     e.what() + ")");
+  }
+  if (sax.too_deep()) {
+    throw UsageError(source + ": not a tdes checkpoint (CBOR nested deeper than " +
+                     std::to_string(kMaxCborDepth) + " levels)");
+  }
+  if (!ok || sax.is_errored()) {
+    throw UsageError(source + ": not a readable tdes checkpoint (truncated or corrupt CBOR)");
+  }
+  return j;
+}
+
+}  // namespace
+
 Checkpoint LoadCheckpoint(const std::filesystem::path& path, const std::string& expected_task) {
+  RequireRegularFile(path, "checkpoint");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError(path.string() + ": cannot open checkpoint");
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                         std::istreambuf_iterator<char>());
-  json j;
-  try {
-    j = json::from_cbor(bytes);
-  } catch (const json::exception& e) {
-    throw UsageError(path.string() + ": not a readable tdes checkpoint (truncated or corrupt CBOR: " +
-                     e.what() + ")");
-  }
-  Checkpoint c = CheckpointFromJson(j, path.string());
+  if (in.bad()) throw UsageError(path.string() + ": cannot read checkpoint");
+  Checkpoint c = CheckpointFromJson(ParseCbor(bytes, path.string()), path.string());
   if (!expected_task.empty() && c.task != expected_task) {
     throw UsageError(path.string() + ": checkpoint is for task '" + c.task + "', expected '" +
                      expected_task + "'");
@@ -396,6 +459,7 @@ void RequireResumableBuild(const Checkpoint& c, const std::string& source) {
 }
 
 std::string FileHash(const std::filesystem::path& path) {
+  RequireRegularFile(path, "checkpoint");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError(path.string() + ": cannot open for hashing");
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),

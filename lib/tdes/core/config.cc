@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 // the registry names the valid tasks; reading it here lets an unknown task name its line
 #include "tdes/env/registry.h"
 
@@ -26,7 +27,9 @@ class Ctx {
   std::string Where(const YAML::Node& node, const std::string& path) const {
     // an override of this key or of a parent section
     for (const auto& [key, text] : overrides_) {
-      if (path == key || path.rfind(key + ".", 0) == 0) return "--set " + text;
+      if (path == key || path.rfind(key + ".", 0) == 0 || path.rfind(key + "[", 0) == 0) {
+        return "--set " + text;
+      }
     }
     const YAML::Mark m = node.Mark();
     if (m.line < 0) return source_;
@@ -175,6 +178,23 @@ std::int64_t Int64AtLeast(const Ctx& ctx, const YAML::Node& n, const std::string
   return x;
 }
 
+// seeds take the whole unsigned 64-bit range
+std::uint64_t ReadSeed(const Ctx& ctx, const YAML::Node& n, const std::string& path) {
+  const std::string range = "an integer in [0, 18446744073709551615]";
+  if (n.IsScalar()) {
+    const std::string& t = n.Scalar();
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (end == t.data() + t.size() && ec == std::errc()) return v;
+    if (end == t.data() + t.size() && ec == std::errc::result_out_of_range) {
+      ctx.Fail(n, path, "expected " + range + ", got " + Shown(n));
+    }
+  }
+  const std::int64_t s = ReadInt(ctx, n, path);
+  Require(ctx, n, path, s >= 0, range, std::to_string(s));
+  return static_cast<std::uint64_t>(s);
+}
+
 using Handler = std::function<void(const YAML::Node&, const std::string&)>;
 
 // walks a map section: every key must have a handler
@@ -182,9 +202,21 @@ void Section(const Ctx& ctx, const YAML::Node& node, const std::string& path,
              const std::vector<std::pair<std::string, Handler>>& fields) {
   if (!node || node.IsNull()) return;
   if (!node.IsMap()) ctx.Fail(node, path.empty() ? "(top level)" : path, "expected a map, got " + Shown(node));
+  std::map<std::string, YAML::Node> seen;
   for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    if (!it->first.IsScalar()) {
+      ctx.Fail(it->first, path.empty() ? "(top level)" : path,
+               "a key must be a plain name, got " + Shown(it->first) + " as a key");
+    }
+    const std::string key = it->first.Scalar();
     const std::string sub = path.empty() ? key : path + "." + key;
+    if (const auto first = seen.find(key); first != seen.end()) {
+      const YAML::Mark m = first->second.Mark();
+      ctx.Fail(it->first, sub,
+               "duplicate key" + (m.line >= 0 ? " (first at line " + std::to_string(m.line + 1) + ")"
+                                             : std::string()));
+    }
+    seen.emplace(key, it->first);
     auto f = std::find_if(fields.begin(), fields.end(), [&](const auto& p) { return p.first == key; });
     if (f == fields.end()) {
       std::vector<std::string> names;
@@ -229,12 +261,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
           }
           task_node = n;
         }},
-       {"seed",
-        [&](const YAML::Node& n, const std::string& p) {
-          const std::int64_t s = ReadInt(ctx, n, p);
-          Require(ctx, n, p, s >= 0, "an integer >= 0", std::to_string(s));
-          c.seed = static_cast<std::uint64_t>(s);
-        }},
+       {"seed", [&](const YAML::Node& n, const std::string& p) { c.seed = ReadSeed(ctx, n, p); }},
        {"threads",
         [&](const YAML::Node& n, const std::string& p) { c.threads = IntAtLeast(ctx, n, p, 0, 4096); }},
        {"env",
@@ -342,11 +369,7 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
        {"eval", [&](const YAML::Node& n, const std::string& p) {
           Section(ctx, n, p,
                   {{"episodes", [&](const YAML::Node& v, const std::string& q) { c.eval.episodes = IntAtLeast(ctx, v, q, 1, 100000000); }},
-                   {"seed", [&](const YAML::Node& v, const std::string& q) {
-                      const std::int64_t s = ReadInt(ctx, v, q);
-                      Require(ctx, v, q, s >= 0, "an integer >= 0", std::to_string(s));
-                      c.eval.seed = static_cast<std::uint64_t>(s);
-                    }}});
+                   {"seed", [&](const YAML::Node& v, const std::string& q) { c.eval.seed = ReadSeed(ctx, v, q); }}});
         }}});
 
   if (c.task.empty()) {
@@ -463,6 +486,7 @@ Config ParseConfig(const std::string& yaml, const std::string& source,
 }
 
 Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  RequireRegularFile(file, "config");
   std::ifstream in(file);
   if (!in) throw UsageError(file.string() + ": cannot read config file");
   std::stringstream ss;

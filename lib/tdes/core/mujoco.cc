@@ -19,6 +19,11 @@ void OnMujocoWarning(const char* msg) {
   spdlog::warn("mujoco: {}", msg);
 }
 
+// MuJoCo's default handler prints "Press Enter to exit", waits on stdin and writes
+// MUJOCO_LOG.TXT into the working directory; mju_error's callers never continue after it, so
+// the error leaves through a C++ exception the apps report (exit 1, one line)
+[[noreturn]] void OnMujocoError(const char* msg) { throw RuntimeError(std::string("mujoco: ") + msg); }
+
 }  // namespace
 
 std::filesystem::path AssetDir() {
@@ -58,7 +63,10 @@ MjDataPtr MakeData(const mjModel* m) {
 
 void InstallMujocoHandlers() {
   static std::once_flag once;
-  std::call_once(once, [] { mju_user_warning = OnMujocoWarning; });
+  std::call_once(once, [] {
+    mju_user_warning = OnMujocoWarning;
+    mju_user_error = OnMujocoError;
+  });
 }
 
 long MujocoWarningCount() { return g_warning_count.load(std::memory_order_relaxed); }

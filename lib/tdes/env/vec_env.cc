@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 
 namespace tdes {
 namespace {
@@ -30,10 +31,19 @@ VecEnv::VecEnv(const TaskEntry& task, SharedModel model, int num_envs, std::uint
       threads_(threads > 0 ? threads : omp_get_max_threads()),
       gamma_(gamma) {
   if (num_envs <= 0) throw UsageError("num_envs must be positive, got " + std::to_string(num_envs));
+  RequireThreads(threads, "threads");
+  // the first env says what each costs: refuse a count that cannot fit before making the rest
+  envs_.push_back(task.make(model_));
+  const mjData* d = envs_.back()->data();
+  const double per_env = static_cast<double>(d->nbuffer) +
+                         static_cast<double>(d->nstack) * sizeof(mjtNum) +
+                         8.0 * (4 * spec_.obs_dim + 16);
+  RequireMemory(per_env * num_envs, std::to_string(num_envs) + " envs (" + FormatBytes(per_env) +
+                                        " of simulation state each)");
   envs_.reserve(num_envs);
   for (int i = 0; i < num_envs; ++i) {
-    envs_.push_back(task.make(model_));
-    envs_.back()->Seed(StreamSeed(seed, stream, static_cast<std::uint64_t>(i)));
+    if (i > 0) envs_.push_back(task.make(model_));
+    envs_[i]->Seed(StreamSeed(seed, stream, static_cast<std::uint64_t>(i)));
   }
   obs_ = RowMatrix::Zero(num_envs, spec_.obs_dim);
   final_obs_ = RowMatrix::Zero(num_envs, spec_.obs_dim);

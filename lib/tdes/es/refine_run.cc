@@ -2,14 +2,18 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/core/run_folder.h"
 #include "tdes/env/registry.h"
 #include "tdes/es/policy_fitness.h"
@@ -114,6 +118,7 @@ void CheckCheckpointMatchesConfig(const Checkpoint& c, const Config& cfg,
 
 std::vector<double> SampleNoise(const Config& cfg, std::int64_t n) {
   if (n < 1) throw UsageError("--sample-noise N needs N >= 1, got " + std::to_string(n));
+  RequireMemory(8.0 * static_cast<double>(n), "--sample-noise " + std::to_string(n));
   const RefinerOptions o = RefinerOptionsFromConfig(cfg);
   const NoiseGenerator noise(o.seed, o.law);
   std::vector<double> u(static_cast<std::size_t>(n));
@@ -128,7 +133,13 @@ RefineResult RunRefinement(const RefineOptions& o) {
   LocalCommunicator local;
   if (comm == nullptr) comm = &local;
   const bool root = comm->rank() == 0;
-  CheckRunFolder(o.out, o.resume, o.force);
+  RunFolderRequest folder_request;
+  folder_request.out = o.out;
+  folder_request.kind = RunKind::kRefine;
+  folder_request.resume = o.resume;
+  folder_request.force = o.force;
+  folder_request.probe_lock = root;
+  CheckRunFolder(folder_request);
   const fs::path ckpt_dir = o.out / "checkpoints";
   const fs::path latest = ckpt_dir / "latest.ckpt";
   const RefinerOptions ropt_base = RefinerOptionsFromConfig(cfg);
@@ -140,6 +151,11 @@ RefineResult RunRefinement(const RefineOptions& o) {
   if (o.resume) {
     resume_ckpt = LoadCheckpoint(latest, cfg.task);
     RequireResumableBuild(resume_ckpt, "--resume: " + latest.string());
+    if (!resume_ckpt.state.contains("es") || !resume_ckpt.state["es"].is_object()) {
+      throw UsageError("--resume: " + latest.string() +
+                       " is not a refinement checkpoint (no state.es): resume a tdes-train run "
+                       "with tdes-train");
+    }
     const json& es = resume_ckpt.state.at("es");
     const fs::path stored_from = es.at("parent_path").get<std::string>();
     parent_hash = es.at("parent_hash").get<std::string>();
@@ -147,6 +163,8 @@ RefineResult RunRefinement(const RefineOptions& o) {
   }
   if (from.empty()) throw UsageError("--from CKPT is required");
   if (!fs::exists(from)) throw UsageError("--from: " + from.string() + " does not exist");
+  folder_request.reads = {from};
+  CheckRunFolder(folder_request);
   Checkpoint parent = LoadCheckpoint(from, cfg.task);
   CheckCheckpointMatchesConfig(parent, cfg, from.string());
   const std::string hash = FileHash(from);
@@ -168,14 +186,6 @@ RefineResult RunRefinement(const RefineOptions& o) {
   std::vector<double> theta0(policy.parameters().data(),
                              policy.parameters().data() + policy.num_parameters());
   Refiner refiner(ropt, theta0, fitness, comm);
-
-  std::unique_ptr<RunLogFile> log_file;
-  double wall_offset = 0.0;
-  if (root) {
-    PrepareRunFolder(o.out, cfg, o.resume, o.force);
-    log_file = std::make_unique<RunLogFile>(o.out / "refine.log");
-  }
-  comm->Barrier();
   if (o.resume) {
     const json& es = resume_ckpt.state.at("es");
     RefinerState s;
@@ -185,17 +195,36 @@ RefineResult RunRefinement(const RefineOptions& o) {
     s.env_steps = es.at("env_steps").get<std::int64_t>();
     s.optimizer = OptimizerStateFromJson(es.at("optimizer"), latest.string() + ": state.es.optimizer");
     refiner.Restore(s);
-    if (root) {
-      wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "generation", refiner.generation());
+  }
+  MetricsPrefix metrics_prefix;
+  if (root && o.resume) {
+    metrics_prefix = ReadMetricsPrefix(o.out / "metrics.jsonl", "generation", refiner.generation());
+  }
+
+  // every input has validated: the root rank takes the folder
+  std::optional<RunFolder> folder;
+  std::unique_ptr<RunLogFile> log_file;
+  std::ofstream metrics;
+  double wall_offset = 0.0;
+  if (root) {
+    folder.emplace(folder_request, cfg);
+    log_file = std::make_unique<RunLogFile>(o.out / "refine.log");
+    if (o.resume) {
+      WriteFileAtomic(o.out / "metrics.jsonl", metrics_prefix.text);
+      wall_offset = metrics_prefix.wall_seconds;
       spdlog::info("resumed {} at generation {} ({} refinement env steps)", latest.string(),
                    refiner.generation(), refiner.env_steps());
+    } else {
+      spdlog::info("refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
+                   "refinement budget {} env steps ({} per generation at most)",
+                   from.string(), cfg.task, cfg.seed, cfg.es.method, theta0.size(), ropt.pairs,
+                   cfg.es.episodes_per_candidate, ropt.step_budget, refiner.max_generation_steps());
     }
-  } else if (root) {
-    spdlog::info("refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
-                 "refinement budget {} env steps ({} per generation at most)",
-                 from.string(), cfg.task, cfg.seed, cfg.es.method, theta0.size(), ropt.pairs,
-                 cfg.es.episodes_per_candidate, ropt.step_budget, refiner.max_generation_steps());
+    metrics.open(o.out / "metrics.jsonl", std::ios::app);
+    if (!metrics) throw RuntimeError("cannot open " + (o.out / "metrics.jsonl").string());
+    folder->Started();
   }
+  comm->Barrier();
 
   RefineResult result;
   const auto save = [&](const fs::path& path) {
@@ -228,8 +257,6 @@ RefineResult RunRefinement(const RefineOptions& o) {
     SaveCheckpoint(c, path);
   };
 
-  std::ofstream metrics;
-  if (root) metrics.open(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
   auto last_print = start;
   const std::int64_t start_steps = refiner.env_steps();
@@ -268,6 +295,10 @@ RefineResult RunRefinement(const RefineOptions& o) {
           {"wall_seconds", wall}};
       metrics << line.dump() << "\n";
       metrics.flush();
+      if (!metrics) {
+      throw RuntimeError("cannot write " + (o.out / "metrics.jsonl").string() + ": " +
+                         std::strerror(errno));
+    }
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double rate =
           elapsed > 0.0 ? static_cast<double>(refiner.env_steps() - start_steps) / elapsed : 0.0;
@@ -357,6 +388,9 @@ json DiagnoseVariance(const Config& cfg, const Checkpoint& ckpt, const std::stri
     throw UsageError("--diagnose-variance K needs K >= 2, got " + std::to_string(estimates));
   }
   CheckCheckpointMatchesConfig(ckpt, cfg, name);
+  RequireMemory(8.0 * estimates * static_cast<double>(ckpt.actor.params.size()),
+                "--diagnose-variance " + std::to_string(estimates) + " (estimates of " +
+                    std::to_string(ckpt.actor.params.size()) + " parameters)");
   const RefinerOptions base = RefinerOptionsFromConfig(cfg);
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel model = LoadTaskModel(task);

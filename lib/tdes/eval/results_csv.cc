@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 
 namespace tdes {
 namespace {
@@ -85,6 +86,8 @@ std::size_t IndexOf(std::vector<std::string>& names, const std::string& name) {
 ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
   ResultsTable table;
   table.source = source;
+  // a UTF-8 byte-order mark (what spreadsheet programs write) is not part of the first column
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
 
   // split into physical lines, remembering 1-based line numbers
   std::vector<std::pair<int, std::string_view>> lines;
@@ -192,10 +195,7 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
 }
 
 ResultsTable ReadResultsCsv(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw UsageError("cannot read results file '" + path + "': it is a directory");
-  }
+  RequireRegularFile(path, "results");
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw UsageError("cannot read results file '" + path + "': " + std::strerror(errno));

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/core/rng.h"
 
 namespace tdes {
@@ -334,11 +335,18 @@ double TrimMean(std::span<const double> x, double proportion) {
 
 double ProbabilityOfImprovement(std::span<const double> x, std::span<const double> y) {
   if (x.empty() || y.empty()) return kNaN;
-  double u = 0.0;
+  // twice the Mann-Whitney U from y sorted once: for each a, the runs of y below it count 2 and
+  // those equal to it 1; the integer sum is exact, as the pairwise count of halves was
+  std::vector<double> ys(y.begin(), y.end());
+  std::sort(ys.begin(), ys.end());
+  std::int64_t u2 = 0;
   for (const double a : x) {
-    for (const double b : y) u += a > b ? 1.0 : (a == b ? 0.5 : 0.0);
+    const auto lt = std::lower_bound(ys.begin(), ys.end(), a) - ys.begin();
+    const auto le = std::upper_bound(ys.begin(), ys.end(), a) - ys.begin();
+    u2 += lt + le;
   }
-  return u / (static_cast<double>(x.size()) * static_cast<double>(y.size()));
+  return 0.5 * static_cast<double>(u2) /
+         (static_cast<double>(x.size()) * static_cast<double>(y.size()));
 }
 
 double AggregateIqm(const TaskRuns& runs) {
@@ -464,6 +472,11 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
     for (std::size_t m = 0; m < nm; ++m) {
       runs[m][t] = table.scores[t][m];
       report.per_task[t][m] = Summarize(table.scores[t][m]);
+      if (table.scores[t][m].size() == 1) {
+        spdlog::warn("{}: {} on {} has a single run: its bootstrap intervals have zero width and "
+                     "its probabilities of improvement rest on one run",
+                     table.source, table.methods[m], table.tasks[t]);
+      }
     }
   }
   report.aggregate.resize(nm);
@@ -488,6 +501,16 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
                                    AggregateProbabilityOfImprovement(runs[x], runs[y]),
                                    {}});
   }
+
+  // what the bootstrap holds at once: 4 aggregates per method and one probability per pair for
+  // every rep, then one method's profile samples
+  const double boot_bytes =
+      8.0 * static_cast<double>(options.reps) * static_cast<double>(4 * nm + pairs.size()) +
+      8.0 * static_cast<double>(options.profile_reps) * static_cast<double>(options.profile_points);
+  RequireMemory(boot_bytes, "the bootstrap (--reps " + std::to_string(options.reps) + " x (4 x " +
+                                std::to_string(nm) + " methods + " + std::to_string(pairs.size()) +
+                                " pairs) and --profile-reps " + std::to_string(options.profile_reps) +
+                                " x " + std::to_string(options.profile_points) + " points)");
 
   // the main bootstrap: one resample of every method per rep
   std::vector<Resampler> rs;

@@ -2,9 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -99,9 +101,19 @@ std::string ResumeIncompatibility(const Config& stored, const Config& requested)
   return FirstDifference(a, b, "");
 }
 
+RunFolderRequest TrainFolderRequest(const TrainOptions& o) {
+  RunFolderRequest r;
+  r.out = o.out;
+  r.kind = RunKind::kTrain;
+  r.resume = o.resume;
+  r.force = o.force;
+  return r;
+}
+
 TrainResult RunTraining(const TrainOptions& o) {
   const Config& cfg = o.config;
-  CheckRunFolder(o.out, o.resume, o.force);
+  const RunFolderRequest folder_request = TrainFolderRequest(o);
+  CheckRunFolder(folder_request);
   const fs::path ckpt_dir = o.out / "checkpoints";
   const fs::path latest = ckpt_dir / "latest.ckpt";
 
@@ -132,15 +144,26 @@ TrainResult RunTraining(const TrainOptions& o) {
     // another thread count is fine: envs draw from their own streams and every reduction runs in
     // a fixed chunk order, so results do not depend on it (test RunTraining.ThreadCountDoesNotChangeTheResult)
   }
-  PrepareRunFolder(o.out, cfg, o.resume, o.force);
-  RunLogFile log_file(o.out / "train.log");
 
+  // everything the run needs is built and validated before its folder is touched
   PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
-  double wall_offset = 0.0;
+  MetricsPrefix metrics_prefix;
   if (o.resume) {
     trainer.Restore(resume_from);
     if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
-    wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
+    metrics_prefix = ReadMetricsPrefix(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
+  }
+  // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
+  const TaskEntry& task = FindTask(cfg.task);
+  const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
+  EvalOptions eval_options = ValidationEvalOptions(cfg);
+
+  RunFolder folder(folder_request, cfg);
+  RunLogFile log_file(o.out / "train.log");
+  double wall_offset = 0.0;
+  if (o.resume) {
+    WriteFileAtomic(o.out / "metrics.jsonl", metrics_prefix.text);
+    wall_offset = metrics_prefix.wall_seconds;
     spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
                  trainer.env_steps());
   } else {
@@ -148,6 +171,9 @@ TrainResult RunTraining(const TrainOptions& o) {
                  cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
                  tracker.ppo_budget(), cfg.budget.total_env_steps);
   }
+  std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
+  if (!metrics) throw RuntimeError("cannot open " + (o.out / "metrics.jsonl").string());
+  folder.Started();
 
   const auto save = [&](const fs::path& path) {
     Checkpoint c;
@@ -156,12 +182,6 @@ TrainResult RunTraining(const TrainOptions& o) {
     SaveCheckpoint(c, path);
   };
 
-  // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
-  const TaskEntry& task = FindTask(cfg.task);
-  const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
-  EvalOptions eval_options = ValidationEvalOptions(cfg);
-
-  std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
   auto last_print = start;
   const std::int64_t start_steps = trainer.env_steps();
@@ -188,6 +208,10 @@ TrainResult RunTraining(const TrainOptions& o) {
     }
     metrics << line.dump() << "\n";
     metrics.flush();
+    if (!metrics) {
+      throw RuntimeError("cannot write " + (o.out / "metrics.jsonl").string() + ": " +
+                         std::strerror(errno));
+    }
 
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     const double rate = elapsed > 0.0 ? static_cast<double>(trainer.env_steps() - start_steps) / elapsed : 0.0;

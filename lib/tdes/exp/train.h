@@ -5,7 +5,8 @@
 // summary.json and checkpoints/ with latest.ckpt (every ppo.checkpoint_every iterations, on
 // interruption and at the end), final.ckpt (the end of the PPO stage) and handoff.ckpt (when a
 // handoff criterion fired). An existing folder is reused only with resume (continue from
-// latest.ckpt) or force (wipe it first).
+// latest.ckpt) or replaced only with force, under the rules of tdes/core/run_folder.h; the run
+// holds the folder's lock while it runs.
 // Resume accepts a config that differs from the stored one only in budget.*, threads, es.* and
 // eval.*; same threads give a bit-identical continuation.
 #pragma once
@@ -42,6 +43,9 @@ struct TrainResult {
 };
 
 TrainResult RunTraining(const TrainOptions& options);
+
+// The run folder RunTraining takes (kind train, options.out, resume and force).
+RunFolderRequest TrainFolderRequest(const TrainOptions& options);
 
 // The key path of the first PPO-relevant difference between two configs ("" when none):
 // task, seed, env.*, ppo.*.

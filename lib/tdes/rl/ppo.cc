@@ -8,6 +8,8 @@
 #include <limits>
 
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
+#include "tdes/env/registry.h"
 #include "tdes/nn/gaussian.h"
 #include "tdes/rl/gae.h"
 
@@ -39,6 +41,13 @@ PpoTrainer::PpoTrainer(const Config& config, int threads, std::int64_t schedule_
       lr_(config.ppo.learning_rate),
       action_rng_(config.seed, Stream::kPpoActions, 0),
       shuffle_rng_(config.seed, Stream::kPpoShuffle, 0) {
+  // the rollout storage and the per-env action log, checked before anything is allocated
+  const TaskSpec& spec = FindTask(config.task).spec;
+  const double samples = static_cast<double>(steps_) * num_envs_;
+  RequireMemory(8.0 * samples * (spec.obs_dim + 2 * spec.action_dim + 6) +
+                    8.0 * num_envs_ * spec.episode_steps * spec.action_dim,
+                "the PPO rollout (env.num_envs x ppo.steps_per_env = " +
+                    std::to_string(static_cast<std::int64_t>(samples)) + " samples)");
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
   envs_ = std::make_unique<VecEnv>(config.task, num_envs_, config.seed, Stream::kEnv, nthreads);
   obs_dim_ = envs_->obs_dim();

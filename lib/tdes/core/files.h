@@ -1,0 +1,14 @@
+// Checks on the files a tool is given to read.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace tdes {
+
+// UsageError when path exists and is not a regular file: a folder, a device or a pipe is named as
+// such ("<path>: is a folder, expected a <what> file"). A missing path passes (the reader's own
+// "cannot open" message names it).
+void RequireRegularFile(const std::filesystem::path& path, const std::string& what);
+
+}  // namespace tdes

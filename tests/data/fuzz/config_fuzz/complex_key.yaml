@@ -1,0 +1,3 @@
+task: reach
+? [a, b]
+: 1

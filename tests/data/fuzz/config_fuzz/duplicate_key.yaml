@@ -1,0 +1,3 @@
+task: reach
+seed: 1
+seed: 2
