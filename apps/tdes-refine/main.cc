@@ -15,6 +15,7 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/es/mpi_communicator.h"
 #include "tdes/es/refine_run.h"
 
@@ -70,7 +71,10 @@ int main(int argc, char** argv) {
     if (comm != nullptr && comm->rank() != 0) spdlog::set_level(spdlog::level::warn);
     if (!method.empty()) sets.push_back("es.method=" + method);
     if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
-    if (threads_opt->count() > 0) sets.push_back("threads=" + std::to_string(threads));
+    if (threads_opt->count() > 0) {
+      tdes::RequireThreads(threads, "--threads");
+      sets.push_back("threads=" + std::to_string(threads));
+    }
 
     if (noise_opt->count() > 0) {
       // the law and sigma come from the config (or the defaults): the task does not matter

@@ -10,6 +10,7 @@
 #include "tdes/core/app.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/exp/train.h"
 
 int main(int argc, char** argv) {
@@ -35,7 +36,10 @@ int main(int argc, char** argv) {
       config_file = (std::filesystem::path(out) / "config.yaml").string();
     }
     if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
-    if (threads_opt->count() > 0) sets.push_back("threads=" + std::to_string(threads));
+    if (threads_opt->count() > 0) {
+      tdes::RequireThreads(threads, "--threads");
+      sets.push_back("threads=" + std::to_string(threads));
+    }
     tdes::TrainOptions options;
     options.config = tdes::LoadConfig(config_file, sets);
     options.out = out.empty() ? std::filesystem::path("runs") /

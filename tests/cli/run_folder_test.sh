@@ -46,6 +46,10 @@ ckpt=$work/ppo/checkpoints/final.ckpt
 expect2 "force with a bad config" "ppo.epochs" \
   "$train" --config "$cfg" --set ppo.epochs=0 --out "$work/ppo" --force
 [ -f "$ckpt" ] || fail "a failing --force run deleted the old run"
+TDES_ASSET_DIR=$work/nowhere expect2 "force with missing assets" "missing asset" \
+  "$train" --config "$cfg" --out "$work/ppo" --force
+[ -f "$ckpt" ] || fail "a --force run that failed to start deleted the old run"
+ls -a "$work" | grep -q replaced && fail "a failed --force left the old folder aside"
 
 # a refine run never replaces the folder of its own --from, nor a train run folder
 "$refine" --config "$cfg" --from "$ckpt" --out "$work/es" --log-level warn > /dev/null || fail "tdes-refine"
@@ -62,6 +66,13 @@ expect2 "train --resume of a refine folder" "is a tdes-refine run folder, not a 
   "$train" --resume --out "$work/es"
 expect2 "refine --resume of a train folder" "is a tdes-train run folder, not a tdes-refine one" \
   "$refine" --resume --out "$work/ppo"
+# the same without the markers (folders made before them): the checkpoints tell
+cp -r "$work/es" "$work/es_old" && rm "$work/es_old/tdes-run.json" "$work/es_old/refine.log"
+expect2 "train --resume of an unmarked refine folder" "is a 'es' checkpoint, not a PPO one" \
+  "$train" --resume --out "$work/es_old"
+cp -r "$work/ppo" "$work/ppo_old" && rm "$work/ppo_old/tdes-run.json" "$work/ppo_old/train.log"
+expect2 "refine --resume of an unmarked train folder" "is not a refinement checkpoint" \
+  "$refine" --resume --out "$work/ppo_old"
 
 # --force on a run folder of the same kind replaces it and leaves nothing beside it
 echo stale > "$work/ppo/stale.txt"

@@ -75,9 +75,9 @@ printf '\xef\xbb\xbftask,method,seed,success_rate\nreach,ppo,0,0.5\nreach,ppo,1,
 printf 'task,method,seed,success_rate\nreach,ppo,0,0.5\nreach,tdes,0,0.7\nreach,tdes,1,0.9\n' > "$tmp/one.csv"
 "$bin" stats --results "$tmp/one.csv" --reps 10 >"$tmp/out" 2>"$tmp/err" ||
   { echo "FAIL single-run cell exit"; fail=1; }
-grep -q "ppo on reach has a single run" "$tmp/err" ||
-  { echo "FAIL no single-run warning:"; cat "$tmp/err"; fail=1; }
-grep -q "tdes on reach has a single run" "$tmp/err" && { echo "FAIL warned about a two-run cell"; fail=1; }
+grep -q "ppo on reach has a single run" "$tmp/out" ||
+  { echo "FAIL no single-run warning:"; cat "$tmp/out"; fail=1; }
+grep -q "tdes on reach has a single run" "$tmp/out" && { echo "FAIL warned about a two-run cell"; fail=1; }
 # a folder or a device given as the results file
 expect_usage folder "is a folder, expected a results file" --results "$tmp"
 expect_usage device "is not a regular file" --results /dev/zero

@@ -50,7 +50,9 @@ set +e
 rc=$?
 set -e
 [ "$rc" -eq 2 ] || fail "env.num_envs 2^20 exit $rc: $(cat "$tmp/err")"
-grep -q "1048576 envs (.* of simulation state each) needs about .* TB, more than the" "$tmp/err" || fail "num_envs message: $(cat "$tmp/err")"
+# (the envs' simulation state or the rollout storage, whichever is checked first)
+grep -qE "(1048576 envs \(.* of simulation state each\)|env.num_envs x ppo.steps_per_env = 1048576 samples\)) needs about .*, more than the" "$tmp/err" \
+  || fail "num_envs message: $(cat "$tmp/err")"
 [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "num_envs: more than one line: $(cat "$tmp/err")"
 [ ! -e "$tmp/bad" ] || fail "a refused num_envs created the run folder"
 
@@ -114,8 +116,8 @@ grep -q "c2/metrics.jsonl:1: damaged metrics line" "$tmp/err" || fail "damaged m
 cmp "$tmp/c2/metrics.jsonl" "$tmp/c2.metrics" || fail "a refused resume rewrote metrics.jsonl"
 # a torn final line (a write cut short) is dropped and the resume is still bit-identical
 printf '{"iteration": 99, "mean_ret' >> "$tmp/c/metrics.jsonl"
-"$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c" --log-level warn > /dev/null 2> "$tmp/err"
-grep -q "dropping a torn final line" "$tmp/err" || fail "torn final line: no warning: $(cat "$tmp/err")"
+"$TRAIN" --config "$tmp/cfg.yaml" --resume --out "$tmp/c" --log-level warn > "$tmp/out" 2>&1
+grep -q "metrics.jsonl:.*: dropping a torn final line" "$tmp/out" || fail "torn final line: no warning: $(cat "$tmp/out")"
 cmp "$tmp/a/checkpoints/final.ckpt" "$tmp/c/checkpoints/final.ckpt" || fail "SIGTERM-resumed run differs"
 [ "$(wc -l < "$tmp/c/metrics.jsonl")" -eq 40 ] || fail "metrics lines $(wc -l < "$tmp/c/metrics.jsonl")"
 

@@ -196,20 +196,21 @@ TEST(Checkpoint, AFailedAtomicWriteRemovesItsTempFileAndKeepsThePreviousFile) {
   const fs::path p = TempPath("limited.bin");
   WriteFileAtomic(p, "previous");
   // under a file-size limit (SIGXFSZ ignored, as the apps do) the write fails with EFBIG
-  EXPECT_EXIT(
-      {
-        std::signal(SIGXFSZ, SIG_IGN);
-        const rlimit limit{4096, 4096};
-        setrlimit(RLIMIT_FSIZE, &limit);
-        try {
-          WriteFileAtomic(p, std::string(1 << 20, 'x'));
-        } catch (const RuntimeError& e) {
-          const bool named = std::string(e.what()).find("cannot write " + p.string() + ": File too large") != std::string::npos;
-          std::_Exit(named && !fs::exists(p.string() + ".tmp") ? 3 : 4);
-        }
-        std::_Exit(5);
-      },
-      ::testing::ExitedWithCode(3), "");
+  const auto write_past_the_limit = [&p] {
+    std::signal(SIGXFSZ, SIG_IGN);
+    rlimit limit{};
+    limit.rlim_cur = limit.rlim_max = 4096;
+    setrlimit(RLIMIT_FSIZE, &limit);
+    try {
+      WriteFileAtomic(p, std::string(1 << 20, 'x'));
+    } catch (const RuntimeError& e) {
+      const std::string want = "cannot write " + p.string() + ": File too large";
+      const bool named = std::string(e.what()).find(want) != std::string::npos;
+      std::_Exit(named && !fs::exists(p.string() + ".tmp") ? 3 : 4);
+    }
+    std::_Exit(5);
+  };
+  EXPECT_EXIT(write_past_the_limit(), ::testing::ExitedWithCode(3), "");
   EXPECT_EQ(Bytes(p), "previous");
   EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
 }

@@ -34,29 +34,29 @@ TEST(Mujoco, AnErrorThrowsInsteadOfPromptingOrWritingALog) {
 }
 
 TEST(Mujoco, AnAllocationFailureInMakeDataIsARuntimeError) {
-  // a model whose data needs about 800 MB, made under an address-space limit it cannot fit
+  // a model whose data needs about 240 MB, made under an address-space limit it cannot fit
   const fs::path xml = fs::temp_directory_path() / ("tdes_mujoco_big_" + std::to_string(::getpid()) + ".xml");
-  std::ofstream(xml) << "<mujoco><size nstack=\"100000000\"/><worldbody><body><freejoint/>"
+  std::ofstream(xml) << "<mujoco><size nstack=\"30000000\"/><worldbody><body><freejoint/>"
                         "<geom size=\"0.1\"/></body></worldbody></mujoco>";
   const SharedModel model = LoadModel(xml);
   fs::remove(xml);
-  EXPECT_EXIT(
-      {
-        long pages = 0, resident = 0;
-        std::FILE* f = std::fopen("/proc/self/statm", "r");
-        if (f == nullptr || std::fscanf(f, "%ld %ld", &pages, &resident) != 2) std::_Exit(6);
-        std::fclose(f);
-        const rlim_t limit = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::getpagesize()) + (256 << 20);
-        const rlimit r{limit, limit};
-        setrlimit(RLIMIT_AS, &r);
-        try {
-          MakeData(model.get());
-        } catch (const RuntimeError& e) {
-          std::_Exit(std::string(e.what()).rfind("mujoco: ", 0) == 0 ? 3 : 4);
-        }
-        std::_Exit(5);
-      },
-      ::testing::ExitedWithCode(3), "");
+  const auto make_under_a_limit = [&model] {
+    long pages = 0, resident = 0;
+    std::FILE* f = std::fopen("/proc/self/statm", "r");
+    if (f == nullptr || std::fscanf(f, "%ld %ld", &pages, &resident) != 2) std::_Exit(6);
+    std::fclose(f);
+    rlimit limit{};
+    limit.rlim_cur = limit.rlim_max =
+        static_cast<rlim_t>(pages) * static_cast<rlim_t>(::getpagesize()) + (64 << 20);
+    setrlimit(RLIMIT_AS, &limit);
+    try {
+      MakeData(model.get());
+    } catch (const RuntimeError& e) {
+      std::_Exit(std::string(e.what()).rfind("mujoco: ", 0) == 0 ? 3 : 4);
+    }
+    std::_Exit(5);
+  };
+  EXPECT_EXIT(make_under_a_limit(), ::testing::ExitedWithCode(3), "");
 }
 
 }  // namespace

@@ -175,7 +175,8 @@ TEST(RunFolder, ALiveRunOwnsItsFolder) {
   RunFolder live(Request(out, true, false), TestConfig());
   live.Started();
   const std::string pid = "pid " + std::to_string(::getpid());
-  for (const auto& [resume, force] : {std::pair{true, false}, {false, true}, {false, false}}) {
+  for (const auto& [resume, force] :
+       {std::pair{true, false}, std::pair{false, true}, std::pair{false, false}}) {
     const std::string e = ErrorOf(out, resume, force);
     EXPECT_NE(e.find("is in use by a live run (" + pid), std::string::npos) << e;
   }

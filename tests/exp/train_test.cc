@@ -109,8 +109,15 @@ TEST(RunTraining, ExistingFolderNeedsResumeOrForce) {
   o.out = out;
   o.force = true;
   o.log_every_seconds = 1e9;
+  // force replaces only a run folder: never a folder of other files
+  EXPECT_THROW(RunTraining(o), UsageError);
+  EXPECT_TRUE(fs::exists(out / "something"));
+  fs::remove(out / "something");
+  Train(Tiny(), out);
+  std::ofstream(out / "something") << "x";
   RunTraining(o);
   EXPECT_FALSE(fs::exists(out / "something"));
+  EXPECT_TRUE(fs::exists(out / "checkpoints" / "final.ckpt"));
 }
 
 TEST(RunTraining, BudgetBelowOneIterationIsAUsageError) {

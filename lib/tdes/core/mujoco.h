@@ -33,9 +33,7 @@ SharedModel LoadModel(const std::filesystem::path& xml);
 
 MjDataPtr MakeData(const mjModel* m);
 
-// Installs process-wide MuJoCo warning and error hooks once: warnings are counted and logged;
-// errors (mju_error: an allocation failure, an invalid model) throw RuntimeError("mujoco: ...")
-// instead of MuJoCo's default prompt on stdin and MUJOCO_LOG.TXT in the working directory.
+// Installs process-wide MuJoCo warning and error hooks once: warnings are counted and logged.
 void InstallMujocoHandlers();
 // Number of warnings MuJoCo reported through its global hook since start.
 long MujocoWarningCount();

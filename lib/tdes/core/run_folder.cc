@@ -6,6 +6,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cstring>
@@ -62,16 +63,16 @@ std::string FolderKind(const fs::path& folder) {
 
 std::string AppOf(const std::string& kind) { return "tdes-" + kind; }
 
-// true when a is b or one of b's ancestors (both made absolute and normal)
+fs::path Normal(const fs::path& p) {
+  fs::path n = fs::weakly_canonical(fs::absolute(p));
+  if (!n.has_filename() && n.has_parent_path() && n != n.root_path()) n = n.parent_path();
+  return n;
+}
+
+// true when a is b or one of b's ancestors
 bool Holds(const fs::path& a, const fs::path& b) {
-  const fs::path x = fs::weakly_canonical(fs::absolute(a));
-  const fs::path y = fs::weakly_canonical(fs::absolute(b));
-  auto xi = x.begin(), yi = y.begin();
-  for (; xi != x.end(); ++xi, ++yi) {
-    if (xi->empty()) continue;  // a trailing separator
-    if (yi == y.end() || *xi != *yi) return false;
-  }
-  return true;
+  const fs::path x = Normal(a), y = Normal(b);
+  return std::mismatch(x.begin(), x.end(), y.begin(), y.end()).first == x.end();
 }
 
 std::string ReadHolder(int fd) {

@@ -134,6 +134,10 @@ TrainResult RunTraining(const TrainOptions& o) {
   if (o.resume) {
     resume_from = LoadCheckpoint(latest, cfg.task);
     RequireResumableBuild(resume_from, "--resume: " + latest.string());
+    if (resume_from.lineage.stage != "ppo") {
+      throw UsageError("--resume: " + latest.string() + " is a '" + resume_from.lineage.stage +
+                       "' checkpoint, not a PPO one: resume a tdes-refine run with tdes-refine");
+    }
     const Config stored = ConfigFromJson(resume_from.config, latest.string() + " (stored config)");
     const std::string diff = ResumeIncompatibility(stored, cfg);
     if (!diff.empty()) {
