@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "tdes/core/app.h"
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/env/registry.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/stats.h"
@@ -65,10 +67,12 @@ struct ChosenPolicy {
 };
 
 ChosenPolicy ChoosePolicy(PolicyArgs& a) {
-  if (!(a.action_std_scale >= 0.0) || (a.action_std_scale != 1.0 && !a.stochastic)) {
-    throw tdes::UsageError("--action-std-scale needs --stochastic and a value >= 0, got " +
+  if (!(a.action_std_scale >= 0.0) || !std::isfinite(a.action_std_scale) ||
+      (a.action_std_scale != 1.0 && !a.stochastic)) {
+    throw tdes::UsageError("--action-std-scale needs --stochastic and a finite value >= 0, got " +
                            std::to_string(a.action_std_scale));
   }
+  tdes::RequireThreads(a.threads, "--threads");
   if (a.checkpoint.empty() && a.task.empty()) {
     throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
   }

@@ -15,6 +15,7 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/es/mpi_communicator.h"
 #include "tdes/es/refine_run.h"
 
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
   auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores");
   app.add_option("--out", out, "run folder (default runs/<task>-<method>-seed<seed>)");
   app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
-  app.add_flag("--force", force, "overwrite an existing run folder");
+  app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
   auto* noise_opt = app.add_option("--sample-noise", sample_noise,
                                    "print N draws of sigma x u of the configured law and exit");
   auto* diag_opt = app.add_option("--diagnose-variance", diagnose,
@@ -70,7 +71,10 @@ int main(int argc, char** argv) {
     if (comm != nullptr && comm->rank() != 0) spdlog::set_level(spdlog::level::warn);
     if (!method.empty()) sets.push_back("es.method=" + method);
     if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
-    if (threads_opt->count() > 0) sets.push_back("threads=" + std::to_string(threads));
+    if (threads_opt->count() > 0) {
+      tdes::RequireThreads(threads, "--threads");
+      sets.push_back("threads=" + std::to_string(threads));
+    }
 
     if (noise_opt->count() > 0) {
       // the law and sigma come from the config (or the defaults): the task does not matter

@@ -10,6 +10,7 @@
 #include "tdes/core/app.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 #include "tdes/exp/train.h"
 
 int main(int argc, char** argv) {
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores (overrides threads)");
   app.add_option("--out", out, "run folder (default runs/<task>-seed<seed>)");
   app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
-  app.add_flag("--force", force, "overwrite an existing run folder");
+  app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
 
   return tdes::RunApp(app, argc, argv, [&] {
@@ -35,7 +36,10 @@ int main(int argc, char** argv) {
       config_file = (std::filesystem::path(out) / "config.yaml").string();
     }
     if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
-    if (threads_opt->count() > 0) sets.push_back("threads=" + std::to_string(threads));
+    if (threads_opt->count() > 0) {
+      tdes::RequireThreads(threads, "--threads");
+      sets.push_back("threads=" + std::to_string(threads));
+    }
     tdes::TrainOptions options;
     options.config = tdes::LoadConfig(config_file, sets);
     options.out = out.empty() ? std::filesystem::path("runs") /
@@ -45,7 +49,6 @@ int main(int argc, char** argv) {
     options.force = force;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;
     options.stop_requested = [] { return tdes::StopSignal() != 0; };
-    tdes::CheckRunFolder(options.out, resume, force);
 
     tdes::InstallStopSignals();
     const tdes::TrainResult r = tdes::RunTraining(options);

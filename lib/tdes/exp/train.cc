@@ -2,9 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -101,9 +103,19 @@ std::string ResumeIncompatibility(const Config& stored, const Config& requested)
   return FirstDifference(a, b, "");
 }
 
+RunFolderRequest TrainFolderRequest(const TrainOptions& o) {
+  RunFolderRequest r;
+  r.out = o.out;
+  r.kind = RunKind::kTrain;
+  r.resume = o.resume;
+  r.force = o.force;
+  return r;
+}
+
 TrainResult RunTraining(const TrainOptions& o) {
   const Config& cfg = o.config;
-  CheckRunFolder(o.out, o.resume, o.force);
+  const RunFolderRequest folder_request = TrainFolderRequest(o);
+  CheckRunFolder(folder_request);
   const fs::path ckpt_dir = o.out / "checkpoints";
   const fs::path latest = ckpt_dir / "latest.ckpt";
 
@@ -129,6 +141,10 @@ TrainResult RunTraining(const TrainOptions& o) {
   if (o.resume) {
     resume_from = LoadCheckpoint(latest, cfg.task);
     RequireResumableBuild(resume_from, "--resume: " + latest.string());
+    if (resume_from.lineage.stage != "ppo") {
+      throw UsageError("--resume: " + latest.string() + " is a '" + resume_from.lineage.stage +
+                       "' checkpoint, not a PPO one: resume a tdes-refine run with tdes-refine");
+    }
     const Config stored = ConfigFromJson(resume_from.config, latest.string() + " (stored config)");
     const std::string diff = ResumeIncompatibility(stored, cfg);
     if (!diff.empty()) {
@@ -139,34 +155,18 @@ TrainResult RunTraining(const TrainOptions& o) {
     // another thread count is fine: envs draw from their own streams and every reduction runs in
     // a fixed chunk order, so results do not depend on it (test RunTraining.ThreadCountDoesNotChangeTheResult)
   }
-  PrepareRunFolder(o.out, cfg, o.resume, o.force);
-  RunLogFile log_file(o.out / "train.log");
 
+  // everything the run needs is built and validated before its folder is touched
   PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
   const bool select_best = cfg.ppo.select == "best_validation";
   ValidationBest best;  // with select_best: the best periodic evaluation, saved as best.ckpt
-  double wall_offset = 0.0;
+  MetricsPrefix metrics_prefix;
   if (o.resume) {
     trainer.Restore(resume_from);
     if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
     if (select_best) best = ValidationBest::FromJson(resume_from.state.value("select", json(nullptr)));
-    wall_offset = TruncateMetrics(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
-    spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
-                 trainer.env_steps());
-  } else {
-    spdlog::info("training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env steps",
-                 cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
-                 tracker.ppo_budget(), cfg.budget.total_env_steps);
+    metrics_prefix = ReadMetricsPrefix(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
   }
-
-  const auto save = [&](const fs::path& path) {
-    Checkpoint c;
-    trainer.WriteCheckpoint(c);
-    c.state["handoff"] = tracker.ToJson();
-    if (select_best) c.state["select"] = best.ToJson();
-    SaveCheckpoint(c, path);
-  };
-
   // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
@@ -174,6 +174,31 @@ TrainResult RunTraining(const TrainOptions& o) {
   const auto evaluate = [&] {
     eval_options.curriculum = trainer.curriculum();  // the return of the reward a refiner would rank
     return EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
+  };
+
+  RunFolder folder(folder_request, cfg);
+  RunLogFile log_file(o.out / "train.log");
+  double wall_offset = 0.0;
+  if (o.resume) {
+    WriteFileAtomic(o.out / "metrics.jsonl", metrics_prefix.text);
+    wall_offset = metrics_prefix.wall_seconds;
+    spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
+                 trainer.env_steps());
+  } else {
+    spdlog::info("training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env steps",
+                 cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
+                 tracker.ppo_budget(), cfg.budget.total_env_steps);
+  }
+  std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
+  if (!metrics) throw RuntimeError("cannot open " + (o.out / "metrics.jsonl").string());
+  folder.Started();
+
+  const auto save = [&](const fs::path& path) {
+    Checkpoint c;
+    trainer.WriteCheckpoint(c);
+    c.state["handoff"] = tracker.ToJson();
+    if (select_best) c.state["select"] = best.ToJson();
+    SaveCheckpoint(c, path);
   };
   // a run that starts from a trained policy (the PPO-only arm resuming at the handoff) lets that
   // policy compete for selection, as ES's generation-0 center does
@@ -184,7 +209,6 @@ TrainResult RunTraining(const TrainOptions& o) {
     if (best.Offer(e.success_rate, e.mean_return, trainer.iteration())) save(ckpt_dir / "best.ckpt");
   }
 
-  std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   const auto start = Clock::now();
   auto last_print = start;
   const std::int64_t start_steps = trainer.env_steps();
@@ -213,6 +237,10 @@ TrainResult RunTraining(const TrainOptions& o) {
     }
     metrics << line.dump() << "\n";
     metrics.flush();
+    if (!metrics) {
+      throw RuntimeError("cannot write " + (o.out / "metrics.jsonl").string() + ": " +
+                         std::strerror(errno));
+    }
 
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     const double rate = elapsed > 0.0 ? static_cast<double>(trainer.env_steps() - start_steps) / elapsed : 0.0;
