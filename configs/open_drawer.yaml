@@ -36,18 +36,24 @@ ppo:
   actor:  {hidden: [128, 64], activation: elu}
   critic: {hidden: [128, 64], activation: elu}
   checkpoint_every: 25
+  eval_every: 12            # about 147k env steps, as often as ES's every 5 generations
+  select: best_validation   # the rule every arm applies (docs/experiments/refinement-selection.md)
 es:
   method: tdes
   sigma: 0.025
   sigma_decay: 0.99
   sigma_min: 1.0e-3
-  learning_rate: 2.5e-4    # Table 1: 0.01 x sigma 0.025 (docs/es.md: the paper's g carries sigma)
+  # 4x Table 1's 0.01 x sigma 0.025 (docs/es.md: the paper's g carries sigma): larger steps with
+  # best-validation selection (docs/experiments/refinement-step-size.md)
+  learning_rate: 1.0e-3
   optimizer: sgd
   pairs: 32
   episodes_per_candidate: 1
   action_std: 0.01
   gamma: 0.99
+  fitness: return           # every step weighs the same (docs/experiments/refinement-fitness.md)
+  select: best_validation   # never below the parent on validation (docs/experiments/refinement-selection.md)
   eval_every: 5
 eval:
-  episodes: 200
+  episodes: 100             # validation episodes of every center and PPO evaluation
   seed: 1000000

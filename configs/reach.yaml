@@ -36,17 +36,21 @@ ppo:
   critic: {hidden: [64, 64], activation: elu}
   checkpoint_every: 50
   eval_every: 100
+  select: best_validation   # the rule every arm applies (docs/experiments/refinement-selection.md)
 es:
   method: tdes
   sigma: 0.0125
   sigma_decay: 0.99
   sigma_min: 1.0e-3
-  learning_rate: 6.25e-5   # Lift-Cube's Table 1 value 0.005 x sigma 0.0125 (docs/es.md)
+  # Lift-Cube's Table 1 value 0.005 x sigma 0.0125 (docs/es.md); open_drawer's 4x rate and
+  # undiscounted fitness left reach at its handoff policy (docs/experiments/refinement-confirmation.md)
+  learning_rate: 6.25e-5
   optimizer: sgd
   pairs: 32
   episodes_per_candidate: 1
   action_std: 0.01
   gamma: 0.99               # ES fitness discount: PPO's 0.95 would hide the final steps
+  select: best_validation   # never below the parent on validation (docs/experiments/refinement-selection.md)
   eval_every: 5
 eval:
   episodes: 100

@@ -41,7 +41,7 @@ TEST(EsLong, TdesImprovesAnUndertrainedReachPpoPolicy) {
   const Config cfg = LoadConfig(fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
                                 {"threads=2", "budget.total_env_steps=1200000",
                                  "budget.handoff.success_rate=1.0", "budget.handoff.max_fraction=0.4",
-                                 "ppo.eval_every=0", "es.method=tdes"});
+                                 "ppo.eval_every=0", "ppo.select=last", "es.method=tdes"});
   TrainOptions t;
   t.config = cfg;
   t.out = root / "ppo";

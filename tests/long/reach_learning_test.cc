@@ -22,7 +22,7 @@ TEST(ReachLearning, ConfigReachesNinetyPercentSuccess) {
   TrainOptions o;
   // the PPO-only run to the config's full 3M-step budget (the config hands over at 50% otherwise)
   o.config = LoadConfig(fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
-                        {"threads=2", "budget.handoff.enabled=false", "ppo.eval_every=0"});
+                        {"threads=2", "budget.handoff.enabled=false", "ppo.eval_every=0", "ppo.select=last"});
   o.out = fs::temp_directory_path() / ("tdes_long_reach_" + std::to_string(::getpid()));
   o.force = true;
   o.log_every_seconds = 30.0;
