@@ -173,8 +173,12 @@ def report(a, seeds, build, out, threads):
               "binomial rates.", "", header, "|---" * (len(seeds) + 4) + "|"]
     handoff = {}
     for s in seeds:
-        ev = json.load(open(Path(a.pretrain) / a.task / f"seed{s}" / "pretrain" / "handoff-eval.json"))
-        handoff[s] = ev["success_rate"]
+        path = Path(a.pretrain) / a.task / f"seed{s}" / "pretrain" / "handoff-eval.json"
+        if not path.exists():
+            print(f"refine_experiment: {path} is missing: run the variants once without --report-only",
+                  file=sys.stderr)
+            sys.exit(2)
+        handoff[s] = json.load(open(path))["success_rate"]
     lines.append("| handoff | | " + " | ".join(f"{handoff[s]:.3f}" for s in seeds) + " | | |")
     for v in a.variants:
         method = VARIANTS[v][0]
