@@ -9,31 +9,15 @@ src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "refine_experiment_test: $*" >&2; exit 1; }
-mkdir -p "$tmp/configs"
-cat > "$tmp/configs/reach.yaml" <<'YAML'
-task: reach
-env: {num_envs: 8}
-budget:
-  total_env_steps: 12000
-  handoff: {enabled: true, success_rate: 0.9, window: 20, max_fraction: 0.5}
-ppo:
-  steps_per_env: 24
-  learning_rate: 1.0e-3
-  init_std: 0.5
-  epochs: 2
-  minibatches: 2
-  actor:  {hidden: [32, 32], activation: elu}
-  critic: {hidden: [32, 32], activation: elu}
-  eval_every: 2
-es: {pairs: 4, eval_every: 2, learning_rate: 6.25e-5}
-eval: {episodes: 8}
-YAML
-"$build/tdes-train" --config "$tmp/configs/reach.yaml" --seed 0 --out "$tmp/pre/reach/seed0/pretrain" \
-  --threads 1 --log-level warn || fail "pretraining failed"
+# the smoke config: reach at a tiny budget, ES at 6.25e-5 (lr-x4 runs at 2.5e-4)
+configs=$src/configs/smoke
+"$build/tdes-train" --config "$configs/reach.yaml" --seed 0 --out "$tmp/pre/reach/seed0/pretrain" \
+  --threads 1 --log-level warn --set ppo.eval_every=2 || fail "pretraining failed"
 before=$(stat -c %Y "$tmp/pre/reach/seed0/pretrain/checkpoints/handoff.ckpt")
 run() {
   /usr/bin/python3 "$src/scripts/refine_experiment.py" --task reach --seeds 0 --pretrain "$tmp/pre" \
-    --out "$tmp/exp" --build "$build" --configs "$tmp/configs" --eval-episodes 20 -j 1 "$@"
+    --out "$tmp/exp" --build "$build" --configs "$configs" --eval-episodes 20 -j 1 \
+    --set ppo.eval_every=2 --set threads=1 "$@"
 }
 run --variants base,lr-x4,ppo > "$tmp/run.log" 2>&1 || { cat "$tmp/run.log"; fail "experiment failed"; }
 [[ $(stat -c %Y "$tmp/pre/reach/seed0/pretrain/checkpoints/handoff.ckpt") == "$before" ]] ||
