@@ -196,21 +196,22 @@ int RunSpeedup(int argc, char** argv) {
     comm->Barrier();
     const double s = Seconds(t0, Clock::now()) / generations;
     // CPU seconds of every rank: cpu / wall is how many cores the run actually got
-    const double cpu_all =
-        1e-6 * static_cast<double>(comm->AllSum(static_cast<std::int64_t>(1e6 * cpu))) /
-        generations;
+    const double cpu_all = 1e-6 *
+                           static_cast<double>(comm->AllSum(static_cast<std::int64_t>(1e6 * cpu))) /
+                           generations;
     if (comm->rank() == 0) {
-      std::printf("rep %d: %.3f s/generation, %.0f env steps/s, %.3f CPU s/generation (%.2f cores)\n",
-                  r, s, static_cast<double>(refiner.env_steps()) / (s * generations), cpu_all,
-                  cpu_all / s);
+      std::printf(
+          "rep %d: %.3f s/generation, %.0f env steps/s, %.3f CPU s/generation (%.2f cores)\n", r, s,
+          static_cast<double>(refiner.env_steps()) / (s * generations), cpu_all, cpu_all / s);
     }
     // per rank: the time in its rollouts and in the rest of the generation (ES overhead and
     // waiting for the other ranks), which shows load imbalance and serial parts
     for (int k = 0; k < comm->size(); ++k) {
       if (k == comm->rank()) {
-        std::printf("  rank %d: rollouts %.3f s (%.3f CPU s), rest %.3f s (%.3f CPU s) per generation\n",
-                    k, fitness.wall / generations, fitness.cpu / generations,
-                    s - fitness.wall / generations, (cpu - fitness.cpu) / generations);
+        std::printf(
+            "  rank %d: rollouts %.3f s (%.3f CPU s), rest %.3f s (%.3f CPU s) per generation\n", k,
+            fitness.wall / generations, fitness.cpu / generations, s - fitness.wall / generations,
+            (cpu - fitness.cpu) / generations);
         std::fflush(stdout);
       }
       comm->Barrier();

@@ -5,8 +5,8 @@
 //                 [google benchmark flags]
 //
 // BM_PpoUpdate: PpoTrainer's own update (epochs x minibatches of gather, loss + exact gradient,
-// grad-norm clip, Adam) on the batch of a real rollout of num_envs x steps_per_env samples, with the
-// networks, epochs and minibatches of --config (default configs/lift_cube.yaml) and its --set
+// grad-norm clip, Adam) on the batch of a real rollout of num_envs x steps_per_env samples, with
+// the networks, epochs and minibatches of --config (default configs/lift_cube.yaml) and its --set
 // overrides (e.g. the paper's networks: --set=ppo.actor.hidden=[256,128,64]); only the update is
 // timed. "samples/s" counts every sample of every epoch. Afterwards the program runs
 // benchmarks/ppo_reference_torch.py with the same shapes and thread count (Debian's python3-torch,
@@ -80,7 +80,12 @@ void BM_Rollout(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_PpoUpdate)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseManualTime();
-BENCHMARK(BM_Rollout)->Arg(64)->Arg(256)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_Rollout)
+    ->Arg(64)
+    ->Arg(256)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
 
 int main(int argc, char** argv) {
   bool torch = true;
@@ -116,19 +121,22 @@ int main(int argc, char** argv) {
     const tdes::Config c = BenchConfig(g_envs);
     const tdes::TaskSpec& spec = tdes::FindTask(c.task).spec;
     std::ostringstream shapes;
-    shapes << " --obs " << spec.obs_dim << " --act " << spec.action_dim << " --epochs " << c.ppo.epochs
-           << " --minibatches " << c.ppo.minibatches << " --entropy " << c.ppo.entropy_coef << " --actor-activation " << c.ppo.actor.activation
+    shapes << " --obs " << spec.obs_dim << " --act " << spec.action_dim << " --epochs "
+           << c.ppo.epochs << " --minibatches " << c.ppo.minibatches << " --entropy "
+           << c.ppo.entropy_coef << " --actor-activation " << c.ppo.actor.activation
            << " --critic-activation " << c.ppo.critic.activation << " --actor";
     for (int h : c.ppo.actor.hidden) shapes << ' ' << h;
     shapes << " --critic";
     for (int h : c.ppo.critic.hidden) shapes << ' ' << h;
     const std::string script = kSourceDir + "/benchmarks/ppo_reference_torch.py";
     for (const char* dtype : {"float32", "float64"}) {
-      const std::string cmd = "/usr/bin/python3 " + script + " --threads " + std::to_string(g_threads) +
-                              " --envs " + std::to_string(g_envs) + " --steps " + std::to_string(g_steps) +
-                              shapes.str() + " --dtype " + dtype;
+      const std::string cmd = "/usr/bin/python3 " + script + " --threads " +
+                              std::to_string(g_threads) + " --envs " + std::to_string(g_envs) +
+                              " --steps " + std::to_string(g_steps) + shapes.str() + " --dtype " +
+                              dtype;
       std::fflush(stdout);
-      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "torch reference failed: %s\n", cmd.c_str());
+      if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "torch reference failed: %s\n", cmd.c_str());
     }
   }
   return 0;

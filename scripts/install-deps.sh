@@ -4,8 +4,8 @@
 set -euo pipefail
 
 packages=(
-  # toolchain
-  build-essential cmake git pkg-config ccache
+  # toolchain (clang-format checks the code style in .ci/run)
+  build-essential cmake git pkg-config ccache clang-format
   # clang with libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
   clang libclang-rt-14-dev
   # simulator: MuJoCo 2.2.2; its CMake target needs libqhull-dev and the OpenGL headers

@@ -49,10 +49,12 @@ int main(int argc, char** argv) {
   int threads = 0, diagnose = 0;
   std::int64_t sample_noise = 0;
   bool resume = false, force = false;
-  app.add_option("--config", config_file, "YAML config (with --resume: defaults to DIR/config.yaml)");
+  app.add_option("--config", config_file,
+                 "YAML config (with --resume: defaults to DIR/config.yaml)");
   app.add_option("--from", from, "parent checkpoint (PPO or refined)");
-  app.add_option("--method", method, "es.method: tdes, gaussian, gaussian_matched, uniform, "
-                                     "truncated_gaussian, beta, raised_cosine");
+  app.add_option("--method", method,
+                 "es.method: tdes, gaussian, gaussian_matched, uniform, "
+                 "truncated_gaussian, beta, raised_cosine");
   app.add_option("--set", sets, "override a config key: key.path=value (repeatable)");
   auto* seed_opt = app.add_option("--seed", seed, "run seed (overrides seed)");
   auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores");
@@ -61,8 +63,9 @@ int main(int argc, char** argv) {
   app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
   auto* noise_opt = app.add_option("--sample-noise", sample_noise,
                                    "print N draws of sigma x u of the configured law and exit");
-  auto* diag_opt = app.add_option("--diagnose-variance", diagnose,
-                                  "K gradient estimates per law at --from; JSON to --json or stdout");
+  auto* diag_opt =
+      app.add_option("--diagnose-variance", diagnose,
+                     "K gradient estimates per law at --from; JSON to --json or stdout");
   app.add_option("--json", json_out, "output file of --diagnose-variance");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
 
@@ -114,8 +117,8 @@ int main(int argc, char** argv) {
     tdes::RefineOptions options;
     options.config = cfg;
     options.from = from;
-    options.out = out.empty() ? std::filesystem::path("runs") /
-                                    (cfg.task + "-" + cfg.es.method + "-seed" + std::to_string(cfg.seed))
+    options.out = out.empty() ? std::filesystem::path("runs") / (cfg.task + "-" + cfg.es.method +
+                                                                 "-seed" + std::to_string(cfg.seed))
                               : std::filesystem::path(out);
     options.resume = resume;
     options.force = force;
@@ -127,11 +130,12 @@ int main(int argc, char** argv) {
     const tdes::RefineResult r = tdes::RunRefinement(options);
     if (r.interrupted) return tdes::InterruptedExitCode();
     if (comm == nullptr || comm->rank() == 0) {
-      std::printf("%s %s: %lld generations, %lld refinement env steps, center return %.4f "
-                  "success %.3f, checkpoint %s\n",
-                  cfg.task.c_str(), cfg.es.method.c_str(), static_cast<long long>(r.generations),
-                  static_cast<long long>(r.es_env_steps), r.center_return, r.center_success,
-                  r.checkpoint.c_str());
+      std::printf(
+          "%s %s: %lld generations, %lld refinement env steps, center return %.4f "
+          "success %.3f, checkpoint %s\n",
+          cfg.task.c_str(), cfg.es.method.c_str(), static_cast<long long>(r.generations),
+          static_cast<long long>(r.es_env_steps), r.center_return, r.center_success,
+          r.checkpoint.c_str());
     }
     return 0;
   });

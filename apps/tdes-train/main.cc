@@ -20,10 +20,12 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
   int threads = 0;
   bool resume = false, force = false;
-  app.add_option("--config", config_file, "YAML config (with --resume: defaults to DIR/config.yaml)");
+  app.add_option("--config", config_file,
+                 "YAML config (with --resume: defaults to DIR/config.yaml)");
   app.add_option("--set", sets, "override a config key: key.path=value (repeatable)");
   auto* seed_opt = app.add_option("--seed", seed, "run seed (overrides seed)");
-  auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores (overrides threads)");
+  auto* threads_opt =
+      app.add_option("--threads", threads, "OpenMP threads, 0 = all cores (overrides threads)");
   app.add_option("--out", out, "run folder (default runs/<task>-seed<seed>)");
   app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
   app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
@@ -32,7 +34,8 @@ int main(int argc, char** argv) {
   return tdes::RunApp(app, argc, argv, [&] {
     tdes::SetLogLevel(log_level);
     if (config_file.empty()) {
-      if (!(resume && !out.empty())) throw tdes::UsageError("--config F is required (or --resume --out DIR)");
+      if (!(resume && !out.empty()))
+        throw tdes::UsageError("--config F is required (or --resume --out DIR)");
       config_file = (std::filesystem::path(out) / "config.yaml").string();
     }
     if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
@@ -42,9 +45,10 @@ int main(int argc, char** argv) {
     }
     tdes::TrainOptions options;
     options.config = tdes::LoadConfig(config_file, sets);
-    options.out = out.empty() ? std::filesystem::path("runs") /
-                                    (options.config.task + "-seed" + std::to_string(options.config.seed))
-                              : std::filesystem::path(out);
+    options.out = out.empty()
+                      ? std::filesystem::path("runs") /
+                            (options.config.task + "-seed" + std::to_string(options.config.seed))
+                      : std::filesystem::path(out);
     options.resume = resume;
     options.force = force;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;

@@ -1,15 +1,14 @@
 #include "tdes/core/checkpoint.h"
 
 #include <gtest/gtest.h>
-
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "tdes/core/error.h"
 
@@ -187,8 +186,9 @@ TEST(Checkpoint, AFolderOrADeviceIsNotACheckpoint) {
   const fs::path dir = TempPath("folder.ckpt");
   fs::create_directories(dir);
   EXPECT_EQ(LoadError(dir), dir.string() + ": is a folder, expected a checkpoint file");
-  EXPECT_EQ(LoadError("/dev/zero"),
-            "/dev/zero: is not a regular file (a device, pipe or socket), expected a checkpoint file");
+  EXPECT_EQ(
+      LoadError("/dev/zero"),
+      "/dev/zero: is not a regular file (a device, pipe or socket), expected a checkpoint file");
   EXPECT_THROW(FileHash(dir), UsageError);
 }
 
@@ -222,7 +222,8 @@ TEST(Checkpoint, DimensionAndFinitenessChecks) {
     CheckpointFromJson(CheckpointToJson(c), "dims");
     FAIL();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("actor.params' holds 25 values, expected 26"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("actor.params' holds 25 values, expected 26"),
+              std::string::npos)
         << e.what();
   }
   c = Sample();
@@ -231,7 +232,8 @@ TEST(Checkpoint, DimensionAndFinitenessChecks) {
     CheckpointFromJson(CheckpointToJson(c), "nan");
     FAIL();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("'log_std' holds a non-finite value"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'log_std' holds a non-finite value"), std::string::npos)
+        << e.what();
   }
   c = Sample();
   c.actor.sizes = {3, 4, 5};

@@ -21,8 +21,8 @@ std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& set
 }
 
 TEST(Config, DefaultsComeFromCodeAndFileOverrides) {
-  const Config c = ParseConfig("task: reach\nppo:\n  learning_rate: 3.0e-4\n  actor: {hidden: [32, 16]}\n",
-                               "test.yaml");
+  const Config c = ParseConfig(
+      "task: reach\nppo:\n  learning_rate: 3.0e-4\n  actor: {hidden: [32, 16]}\n", "test.yaml");
   EXPECT_EQ(c.task, "reach");
   EXPECT_EQ(c.ppo.learning_rate, 3.0e-4);
   EXPECT_EQ(c.ppo.actor.hidden, (std::vector<int>{32, 16}));
@@ -35,16 +35,19 @@ TEST(Config, DefaultsComeFromCodeAndFileOverrides) {
 }
 
 TEST(Config, ErrorsNameFileLineAndKeyPath) {
-  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  learning_rat: 1\n"),
-            "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
-            "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_start, "
-            "entropy_decay_steps, entropy_coef_final, value_coef, epochs, "
-            "minibatches, max_grad_norm, init_std, noise_correlation, normalize_observations, obs_clip, actor, critic, "
-            "checkpoint_every, eval_every, select)");
+  EXPECT_EQ(
+      ErrorOf("task: reach\nppo:\n  learning_rat: 1\n"),
+      "test.yaml:3:3: ppo.learning_rat: unknown key (valid here: steps_per_env, learning_rate, "
+      "schedule, desired_kl, gamma, lam, clip, value_clip, entropy_coef, entropy_decay_start, "
+      "entropy_decay_steps, entropy_coef_final, value_coef, epochs, "
+      "minibatches, max_grad_norm, init_std, noise_correlation, normalize_observations, obs_clip, "
+      "actor, critic, "
+      "checkpoint_every, eval_every, select)");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  epochs: many\n"),
             "test.yaml:3:11: ppo.epochs: expected an integer, got 'many'");
-  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
-            "test.yaml:3:24: ppo.entropy_decay_steps: expected an integer >= 0 (0 = constant), got -5");
+  EXPECT_EQ(
+      ErrorOf("task: reach\nppo:\n  entropy_decay_steps: -5\n"),
+      "test.yaml:3:24: ppo.entropy_decay_steps: expected an integer >= 0 (0 = constant), got -5");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  entropy_coef_final: -2\n"),
             "test.yaml:3:23: ppo.entropy_coef_final: expected a number in [-1, 1], got -2");
   // a final value without the decay that reaches it would silently do nothing
@@ -73,18 +76,23 @@ TEST(Config, ErrorsNameFileLineAndKeyPath) {
 }
 
 TEST(Config, EsRules) {
-  EXPECT_NE(ErrorOf("task: reach\nes: {sigma_decay: 0}\n").find("es.sigma_decay: expected a number in (0, 1]"),
+  EXPECT_NE(ErrorOf("task: reach\nes: {sigma_decay: 0}\n")
+                .find("es.sigma_decay: expected a number in (0, 1]"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("task: reach\nes: {sigma: 0.01, sigma_min: 0.02}\n").find("es.sigma_min: expected at most es.sigma"),
+  EXPECT_NE(ErrorOf("task: reach\nes: {sigma: 0.01, sigma_min: 0.02}\n")
+                .find("es.sigma_min: expected at most es.sigma"),
             std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {pairs: 0}\n").find("es.pairs"), std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {method: cauchy}\n").find("expected one of tdes, gaussian"),
             std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {optimizer: rmsprop}\n").find("expected one of sgd, adam"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("task: reach\nes: {learning_rate_schedule: cosine}\n").find("expected one of constant, sigma"),
+  EXPECT_NE(ErrorOf("task: reach\nes: {learning_rate_schedule: cosine}\n")
+                .find("expected one of constant, sigma"),
             std::string::npos);
-  EXPECT_EQ(ParseConfig("task: reach\nes: {learning_rate_schedule: sigma}\n", "t").es.learning_rate_schedule, "sigma");
+  EXPECT_EQ(ParseConfig("task: reach\nes: {learning_rate_schedule: sigma}\n", "t")
+                .es.learning_rate_schedule,
+            "sigma");
   EXPECT_NE(ErrorOf("task: reach\nes: {beta: 0}\n").find("es.beta"), std::string::npos);
   for (const auto& m : kEsMethods) {
     EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;
@@ -100,22 +108,27 @@ TEST(Config, FitnessSelectionAndEvalPlateau) {
   EXPECT_NE(ErrorOf("task: reach\nes: {fitness: reward}\n")
                 .find("expected one of discounted_return, return, success"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("task: reach\nes: {select: best}\n").find("expected one of last, best_validation"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf("task: reach\nes: {select: best}\n").find("expected one of last, best_validation"),
+      std::string::npos);
   // selection reads the periodic evaluations: without them it is refused, naming the key
   EXPECT_NE(ErrorOf("task: reach\nes: {select: best_validation, eval_every: 0}\n")
-                .find("es.select: best_validation selects among the center evaluations: set es.eval_every > 0"),
+                .find("es.select: best_validation selects among the center evaluations: set "
+                      "es.eval_every > 0"),
             std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nppo: {select: best_validation}\n")
-                .find("ppo.select: best_validation selects among the periodic evaluations: set ppo.eval_every > 0"),
+                .find("ppo.select: best_validation selects among the periodic evaluations: set "
+                      "ppo.eval_every > 0"),
             std::string::npos);
   EXPECT_EQ(ErrorOf("task: reach\nppo: {select: best_validation, eval_every: 10}\n"), "");
   EXPECT_NE(ErrorOf("task: reach\nbudget: {handoff: {plateau_env_steps: -1}}\n")
                 .find("budget.handoff.plateau_env_steps"),
             std::string::npos);
   const Config c = ParseConfig(
-      "task: reach\nbudget: {handoff: {plateau_env_steps: 500000, plateau_margin_se: 1.5, plateau_min_success: 0.6}}\n"
-      "ppo: {eval_every: 5, select: best_validation}\nes: {fitness: return, select: best_validation}\n",
+      "task: reach\nbudget: {handoff: {plateau_env_steps: 500000, plateau_margin_se: 1.5, "
+      "plateau_min_success: 0.6}}\n"
+      "ppo: {eval_every: 5, select: best_validation}\nes: {fitness: return, select: "
+      "best_validation}\n",
       "t");
   const Config back = ParseConfig(ConfigToYaml(c), "t");
   EXPECT_EQ(back.budget.handoff.plateau_env_steps, 500000);
@@ -145,16 +158,19 @@ TEST(Config, SetOverridesAndNamesTheOverrideInErrors) {
   EXPECT_EQ(c.seed, 9u);
   EXPECT_EQ(ErrorOf("task: reach\n", {"ppo.clip=-1"}),
             "--set ppo.clip=-1: ppo.clip: expected a number > 0, got -1");
-  EXPECT_NE(ErrorOf("task: reach\n", {"ppo.nope=1"}).find("--set ppo.nope=1: ppo.nope: unknown key"),
+  EXPECT_NE(
+      ErrorOf("task: reach\n", {"ppo.nope=1"}).find("--set ppo.nope=1: ppo.nope: unknown key"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf("task: reach\n", {"novalue"}).find("expected key.path=value"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("task: reach\n", {"novalue"}).find("expected key.path=value"), std::string::npos);
 }
 
 TEST(Config, ASetOfAListIsBlamedOnTheSetNotTheFile) {
   EXPECT_EQ(ErrorOf("task: reach\n", {"ppo.init_std=[1, -1]"}),
             "--set ppo.init_std=[1, -1]: ppo.init_std[1]: expected a number > 0, got -1");
   EXPECT_EQ(ErrorOf("task: reach\nppo: {actor: {hidden: [8]}}\n", {"ppo.actor.hidden=[8, 0]"}),
-            "--set ppo.actor.hidden=[8, 0]: ppo.actor.hidden[1]: expected an integer in [1, 65536], got 0");
+            "--set ppo.actor.hidden=[8, 0]: ppo.actor.hidden[1]: expected an integer in [1, "
+            "65536], got 0");
 }
 
 TEST(Config, DuplicateAndComplexKeysAreErrorsNamingTheLine) {
@@ -169,7 +185,8 @@ TEST(Config, DuplicateAndComplexKeysAreErrorsNamingTheLine) {
 }
 
 TEST(Config, SeedsTakeTheWholeUnsigned64BitRange) {
-  EXPECT_EQ(ParseConfig("task: reach\nseed: 9223372036854775808\n", "t").seed, 9223372036854775808ull);
+  EXPECT_EQ(ParseConfig("task: reach\nseed: 9223372036854775808\n", "t").seed,
+            9223372036854775808ull);
   EXPECT_EQ(ParseConfig("task: reach\n", "t", {"seed=18446744073709551615"}).seed,
             18446744073709551615ull);
   EXPECT_EQ(ParseConfig("task: reach\neval: {seed: 5e3}\n", "t").eval.seed, 5000u);
@@ -190,8 +207,9 @@ TEST(Config, ADirectoryOrADeviceIsNotAConfigFile) {
     LoadConfig("/dev/null");
     ADD_FAILURE();
   } catch (const UsageError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "/dev/null: is not a regular file (a device, pipe or socket), expected a config file");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "/dev/null: is not a regular file (a device, pipe or socket), expected a config file");
   }
   EXPECT_THROW(LoadConfig(std::filesystem::temp_directory_path()), UsageError);
 }
@@ -215,18 +233,22 @@ TEST(Config, ResolvedYamlAndJsonRoundTripExactly) {
 // ppo.noise_correlation: one value for every action dimension or one per dimension, each in [0, 1]
 TEST(Config, NoiseCorrelationIsOneValueOrOnePerActionDimension) {
   EXPECT_TRUE(ParseConfig("task: reach\n", "t.yaml").ppo.noise_correlation.empty());
-  EXPECT_EQ(ParseConfig("task: reach\nppo: {noise_correlation: 0.5}\n", "t.yaml").ppo.noise_correlation,
-            (std::vector<double>{0.5}));
-  const Config c = ParseConfig("task: lift_cube\nppo: {noise_correlation: [0, 0, 0, 0, 0, 0, 0, 0.9]}\n", "t.yaml");
+  EXPECT_EQ(
+      ParseConfig("task: reach\nppo: {noise_correlation: 0.5}\n", "t.yaml").ppo.noise_correlation,
+      (std::vector<double>{0.5}));
+  const Config c = ParseConfig(
+      "task: lift_cube\nppo: {noise_correlation: [0, 0, 0, 0, 0, 0, 0, 0.9]}\n", "t.yaml");
   EXPECT_EQ(c.ppo.noise_correlation, (std::vector<double>{0, 0, 0, 0, 0, 0, 0, 0.9}));
   EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
   EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: [0.5, 0.5]\n"),
-            "test.yaml:3:22: ppo.noise_correlation: expected one value or 7 (reach's action dimension), got 2");
+            "test.yaml:3:22: ppo.noise_correlation: expected one value or 7 (reach's action "
+            "dimension), got 2");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: [0, 0, 0, 0, 0, 0, 1.5]\n"),
             "test.yaml:3:41: ppo.noise_correlation[6]: expected a number in [0, 1], got 1.5");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: {a: 1}\n"),
-            "test.yaml:3:22: ppo.noise_correlation: expected a number in [0, 1] or a list of them, got a map");
+            "test.yaml:3:22: ppo.noise_correlation: expected a number in [0, 1] or a list of them, "
+            "got a map");
 }
 
 // ppo.init_std: the same rule, each value > 0; one value stays a scalar in the resolved config, so
@@ -237,17 +259,21 @@ TEST(Config, InitStdIsOneValueOrOnePerActionDimension) {
   EXPECT_EQ(one.ppo.init_std, (std::vector<double>{0.5}));
   EXPECT_EQ(ConfigToJson(one)["ppo"]["init_std"], nlohmann::json(0.5));
   EXPECT_NE(ConfigToYaml(one).find("  init_std: 0.5\n"), std::string::npos);
-  const Config c = ParseConfig("task: lift_cube\nppo: {init_std: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1]}\n", "t.yaml");
+  const Config c = ParseConfig(
+      "task: lift_cube\nppo: {init_std: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1]}\n", "t.yaml");
   EXPECT_EQ(c.ppo.init_std, (std::vector<double>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1.0}));
   EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
   EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
-  EXPECT_EQ(OverrideConfig(one, {"ppo.init_std=[0.5,0.5,0.5,0.5,0.5,0.5,2]"}).ppo.init_std.back(), 2.0);
-  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  init_std: [0.5, 0.5]\n"),
-            "test.yaml:3:13: ppo.init_std: expected one value or 7 (reach's action dimension), got 2");
+  EXPECT_EQ(OverrideConfig(one, {"ppo.init_std=[0.5,0.5,0.5,0.5,0.5,0.5,2]"}).ppo.init_std.back(),
+            2.0);
+  EXPECT_EQ(
+      ErrorOf("task: reach\nppo:\n  init_std: [0.5, 0.5]\n"),
+      "test.yaml:3:13: ppo.init_std: expected one value or 7 (reach's action dimension), got 2");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  init_std: [1, 1, 1, 0, 1, 1, 1]\n"),
             "test.yaml:3:23: ppo.init_std[3]: expected a number > 0, got 0");
-  EXPECT_EQ(ErrorOf("task: reach\nppo:\n  init_std: []\n"),
-            "test.yaml:3:13: ppo.init_std: expected a number > 0 or a list of them, got an empty list");
+  EXPECT_EQ(
+      ErrorOf("task: reach\nppo:\n  init_std: []\n"),
+      "test.yaml:3:13: ppo.init_std: expected a number > 0 or a list of them, got an empty list");
 }
 
 TEST(Config, CurriculumEnvStepsNeedATaskWithACurriculum) {
@@ -281,7 +307,8 @@ TEST(Config, EsGammaAndPpoEvalEveryAreValidated) {
             "test.yaml:3:10: es.gamma: expected a number in (0, 1], got 0");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  eval_every: -1\n"),
             "test.yaml:3:15: ppo.eval_every: expected an integer >= 0, got -1");
-  const Config c = ParseConfig("task: reach\nes: {gamma: 1.0}\nppo: {eval_every: 7}\n", "test.yaml");
+  const Config c =
+      ParseConfig("task: reach\nes: {gamma: 1.0}\nppo: {eval_every: 7}\n", "test.yaml");
   EXPECT_EQ(c.es.gamma, 1.0);
   EXPECT_EQ(c.ppo.eval_every, 7);
   EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.gamma, 0.99);

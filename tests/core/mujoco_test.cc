@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 TEST(Mujoco, AnErrorThrowsInsteadOfPromptingOrWritingALog) {
   InstallMujocoHandlers();
   const fs::path cwd = fs::current_path();
-  const fs::path dir = fs::temp_directory_path() / ("tdes_mujoco_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("tdes_mujoco_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   fs::current_path(dir);
   try {
@@ -35,7 +36,8 @@ TEST(Mujoco, AnErrorThrowsInsteadOfPromptingOrWritingALog) {
 
 TEST(Mujoco, AnAllocationFailureInMakeDataIsARuntimeError) {
   // a model whose data needs about 240 MB, made under an address-space limit it cannot fit
-  const fs::path xml = fs::temp_directory_path() / ("tdes_mujoco_big_" + std::to_string(::getpid()) + ".xml");
+  const fs::path xml =
+      fs::temp_directory_path() / ("tdes_mujoco_big_" + std::to_string(::getpid()) + ".xml");
   std::ofstream(xml) << "<mujoco><size nstack=\"30000000\"/><worldbody><body><freejoint/>"
                         "<geom size=\"0.1\"/></body></worldbody></mujoco>";
   const SharedModel model = LoadModel(xml);

@@ -1,11 +1,11 @@
 #include "tdes/core/run_folder.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 #include <string>
 
 #include "tdes/core/error.h"
@@ -16,8 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path FreshDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("tdes_run_folder_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("tdes_run_folder_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p;
 }
@@ -204,8 +204,9 @@ TEST(RunFolder, MetricsPrefixKeepsLinesBeforeTheEnd) {
                       << "{\"generation\": 2, \"wall_seconds\": 3.5}\n";
   MetricsPrefix p = ReadMetricsPrefix(file, "generation", 2);
   EXPECT_EQ(p.wall_seconds, 2.5);
-  EXPECT_EQ(p.text,
-            "{\"generation\": 0, \"wall_seconds\": 1.5}\n{\"generation\": 1, \"wall_seconds\": 2.5}\n");
+  EXPECT_EQ(
+      p.text,
+      "{\"generation\": 0, \"wall_seconds\": 1.5}\n{\"generation\": 1, \"wall_seconds\": 2.5}\n");
   // a torn final line (no newline) is what a cut-short write leaves: dropped
   std::ofstream(file, std::ios::app) << "{\"generation\": 3, \"wall";
   p = ReadMetricsPrefix(file, "generation", 10);
@@ -225,7 +226,8 @@ TEST(RunFolder, ADamagedMetricsLineIsAnErrorNamingIt) {
     ReadMetricsPrefix(file, "generation", 10);
     ADD_FAILURE() << "no error";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("metrics.jsonl:2: damaged metrics line"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("metrics.jsonl:2: damaged metrics line"),
+              std::string::npos)
         << e.what();
   }
   // another run kind's lines are damaged lines too

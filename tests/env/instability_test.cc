@@ -50,8 +50,7 @@ class Pendulum final : public MjEnv {
   void ResetTask(Rng&) override {}
   void SetTargets(std::span<const double> action) override { torque_ = action[0]; }
   void ApplyControl() override {
-    mutable_data()->qfrc_applied[0] =
-        torque_ > 0.9 ? std::nan("") : (torque_ > 0.5 ? 1e12 : 0.0);
+    mutable_data()->qfrc_applied[0] = torque_ > 0.9 ? std::nan("") : (torque_ > 0.5 ? 1e12 : 0.0);
   }
   double Reward() override { return -data()->qpos[0] * data()->qpos[0]; }
   bool IsSuccess() const override { return false; }

@@ -20,8 +20,8 @@ using testing::QuadraticGradient;
 
 // g for m pairs at theta: raw fitness differences or centered ranks
 std::vector<double> Estimate(const PerturbationLaw& law, std::span<const double> theta,
-                             double (*f)(std::span<const double>), int m, double sigma,
-                             bool ranks, std::uint64_t generation = 0, int threads = 0) {
+                             double (*f)(std::span<const double>), int m, double sigma, bool ranks,
+                             std::uint64_t generation = 0, int threads = 0) {
   const NoiseGenerator noise(5, law);
   std::vector<double> fit(2 * m), x(theta.size());
   for (int c = 0; c < 2 * m; ++c) {
@@ -127,8 +127,8 @@ TEST(Estimator, RosenbrockDirection) {
     EXPECT_GT(Cosine(g, grad), 0.99) << ranks;
   }
   // few pairs give a noisy direction: the test above is not trivially satisfied
-  const auto g = Estimate(PerturbationLaw(LawKind::kTriangular), theta, NegRosenbrock, 2, 1e-3,
-                          false);
+  const auto g =
+      Estimate(PerturbationLaw(LawKind::kTriangular), theta, NegRosenbrock, 2, 1e-3, false);
   EXPECT_LT(Cosine(g, grad), 0.99);
 }
 

@@ -61,8 +61,8 @@ TEST(PerturbationLaw, KnownVariances) {
   // a very wide truncated normal is nearly uniform, a narrow one nearly N(0, s^2)
   EXPECT_NEAR(PerturbationLaw(LawKind::kTruncatedGaussian, {.truncated_std = 100.0}).Variance(),
               1.0 / 3.0, 1e-4);
-  EXPECT_NEAR(PerturbationLaw(LawKind::kTruncatedGaussian, {.truncated_std = 0.1}).Variance(),
-              0.01, 1e-12);
+  EXPECT_NEAR(PerturbationLaw(LawKind::kTruncatedGaussian, {.truncated_std = 0.1}).Variance(), 0.01,
+              1e-12);
 }
 
 // density integrates to one, its second moment is Variance() and the CDF is its integral
@@ -78,7 +78,8 @@ TEST(PerturbationLaw, DensityCdfAndVarianceAgree) {
       mass += p * h;
       second += u * u * p * h;
       if (i % 5000 == 2500) {
-        EXPECT_NEAR(law.Cdf(u + 1e-4) - law.Cdf(u - 1e-4), 2e-4 * p, 1e-9) << law.name() << " " << u;
+        EXPECT_NEAR(law.Cdf(u + 1e-4) - law.Cdf(u - 1e-4), 2e-4 * p, 1e-9)
+            << law.name() << " " << u;
       }
     }
     // beta with a < 1 has integrable spikes at the ends that the midpoint rule undercounts

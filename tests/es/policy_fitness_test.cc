@@ -39,8 +39,11 @@ TEST(PolicyFitness, IdenticalForAnyThreadCountAndCountsEverySteps) {
   std::vector<std::vector<double>> fit;
   for (int threads : {1, 2}) {
     PolicyFitness fitness(f.task, f.model, policy,
-                          {.episodes_per_candidate = 2, .action_std = 0.01, .gamma = 0.99,
-                           .seed = 9, .threads = threads});
+                          {.episodes_per_candidate = 2,
+                           .action_std = 0.01,
+                           .gamma = 0.99,
+                           .seed = 9,
+                           .threads = threads});
     std::vector<double> out(6);
     const std::int64_t steps = fitness.Evaluate(pop, 0, 6, out);
     EXPECT_EQ(steps, fitness.MaxSteps(6));  // reach has no early termination
@@ -61,7 +64,8 @@ TEST(PolicyFitness, IdenticalForAnyThreadCountAndCountsEverySteps) {
 TEST(PolicyFitness, RanksUnderTheRewardCurriculumWhenAsked) {
   const TaskEntry& task = FindTask("lift_cube");
   const SharedModel model = LoadTaskModel(task);
-  Policy policy(task.spec.obs_dim, task.spec.action_dim, {16}, Activation::kElu, {1.0}, false, 10.0);
+  Policy policy(task.spec.obs_dim, task.spec.action_dim, {16}, Activation::kElu, {1.0}, false,
+                10.0);
   Rng rng(5);
   policy.actor().Init(rng);
   const std::vector<double> theta = Params(policy);
@@ -85,8 +89,11 @@ TEST(PolicyFitness, FitnessKinds) {
   const int episodes = 2;
   const auto fitness_of = [&](FitnessKind kind, double gamma) {
     PolicyFitness fitness(f.task, f.model, policy,
-                          {.kind = kind, .episodes_per_candidate = episodes, .gamma = gamma,
-                           .seed = 9, .threads = 2});
+                          {.kind = kind,
+                           .episodes_per_candidate = episodes,
+                           .gamma = gamma,
+                           .seed = 9,
+                           .threads = 2});
     std::vector<double> out(6);
     fitness.Evaluate(pop, 0, 6, out);
     return out;

@@ -24,8 +24,7 @@ std::string ErrorOf(const std::string& yaml) {
 
 TEST(RefineConfig, TruncatedStdMustBePositiveAndFinite) {
   for (const char* bad : {"0", "-0.5", ".inf", ".nan", "wide"}) {
-    const std::string err =
-        ErrorOf(std::string("task: reach\nes: {truncated_std: ") + bad + "}\n");
+    const std::string err = ErrorOf(std::string("task: reach\nes: {truncated_std: ") + bad + "}\n");
     EXPECT_NE(err.find("es.truncated_std"), std::string::npos) << bad << ": " << err;
   }
   EXPECT_EQ(ErrorOf("task: reach\nes: {method: truncated_gaussian, truncated_std: 0.25}\n"), "");
@@ -55,8 +54,7 @@ TEST(RefineConfig, SampledVarianceFollowsTruncatedStd) {
     }
     const double mean = sum / n;
     const double var = (sq / n - mean * mean) / (0.5 * 0.5);
-    const PerturbationLaw law(LawKind::kTruncatedGaussian,
-                              {.truncated_std = std::stod(s)});
+    const PerturbationLaw law(LawKind::kTruncatedGaussian, {.truncated_std = std::stod(s)});
     // the sample variance of a bounded law has relative error about sqrt(2 / n) or less
     EXPECT_NEAR(var, law.Variance(), 0.02 * law.Variance()) << s;
     EXPECT_GT(var, previous) << s;  // wider normal, wider truncated law

@@ -6,10 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
@@ -109,7 +108,8 @@ TEST(RunRefinement, SelectBestValidationNeverReturnsWorseThanTheParent) {
   EXPECT_NE(Actor(es / "checkpoints/latest.ckpt"), Actor(from));  // the last center moved away
   EXPECT_EQ(Bytes(es / "checkpoints/final.ckpt"), Bytes(es / "checkpoints/best.ckpt"));
   // the validation score the summary names is the parent's own
-  EXPECT_LT(summary["center_return"].get<double>(), summary["select"]["validation_return"].get<double>());
+  EXPECT_LT(summary["center_return"].get<double>(),
+            summary["select"]["validation_return"].get<double>());
 
   // select = last keeps the last center
   c.es.select = "last";

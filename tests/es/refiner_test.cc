@@ -101,7 +101,8 @@ TEST(Refiner, ImprovesQuadraticWithSgdAndAdam) {
       Refiner r(o, Start(20), f);
       const double before = Quadratic(r.theta());
       for (int t = 0; t < 100; ++t) r.Step();
-      EXPECT_GT(Quadratic(r.theta()), 0.3 * before) << law << " " << EsOptimizerName(kind);  // f <= 0
+      EXPECT_GT(Quadratic(r.theta()), 0.3 * before)
+          << law << " " << EsOptimizerName(kind);  // f <= 0
     }
   }
 }

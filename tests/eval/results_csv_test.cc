@@ -78,8 +78,8 @@ TEST(ResultsCsv, UnreadableFileIsAUsageError) {
 }
 
 TEST(ResultsCsv, AByteOrderMarkIsNotPartOfTheHeader) {
-  const ResultsTable t = ParseResultsCsv("\xEF\xBB\xBFtask,method,seed,success_rate\nreach,ppo,0,0.5\n",
-                                         "r.csv");
+  const ResultsTable t =
+      ParseResultsCsv("\xEF\xBB\xBFtask,method,seed,success_rate\nreach,ppo,0,0.5\n", "r.csv");
   ASSERT_EQ(t.tasks.size(), 1u);
   EXPECT_EQ(t.tasks[0], "reach");
   EXPECT_EQ(t.scores[0][0][0], 0.5);
@@ -90,8 +90,9 @@ TEST(ResultsCsv, ADeviceIsNotAResultsFile) {
     ReadResultsCsv("/dev/zero");
     ADD_FAILURE() << "read /dev/zero";
   } catch (const UsageError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "/dev/zero: is not a regular file (a device, pipe or socket), expected a results file");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "/dev/zero: is not a regular file (a device, pipe or socket), expected a results file");
   }
 }
 

@@ -40,7 +40,8 @@ TEST(Stats, MeanAndSampleStd) {
 }
 
 // the definition: every pair of runs, a tie counting half
-double PairwiseProbabilityOfImprovement(const std::vector<double>& x, const std::vector<double>& y) {
+double PairwiseProbabilityOfImprovement(const std::vector<double>& x,
+                                        const std::vector<double>& y) {
   double u = 0.0;
   for (const double a : x) {
     for (const double b : y) u += a > b ? 1.0 : (a == b ? 0.5 : 0.0);
@@ -144,7 +145,8 @@ TEST(Stats, BootstrapMemoryIsCheckedBeforeAllocating) {
     ComputeStats(Table(csv), o);
     ADD_FAILURE() << "no error";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("the bootstrap (--reps 10000000 x (4 x 300 methods + 89700 pairs)"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "the bootstrap (--reps 10000000 x (4 x 300 methods + 89700 pairs)"),
               std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find(" TB, more than the "), std::string::npos) << e.what();

@@ -36,7 +36,8 @@ Config Tiny(std::int64_t total = 8 * 24 * 6) {
 }
 
 fs::path Fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("tdes_train_test_" + std::to_string(::getpid())) / name;
+  const fs::path p =
+      fs::temp_directory_path() / ("tdes_train_test_" + std::to_string(::getpid())) / name;
   fs::remove_all(p);
   return p;
 }
@@ -78,10 +79,10 @@ TEST(RunTraining, WritesTheRunFolder) {
   EXPECT_FALSE(fs::exists(out / "checkpoints/handoff.ckpt"));
   const auto lines = Metrics(out);
   ASSERT_EQ(lines.size(), 6u);
-  for (const char* key : {"iteration", "env_steps", "mean_return", "success_rate", "episode_length",
-                          "policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction",
-                          "explained_variance", "learning_rate", "action_std", "steps_per_second",
-                          "wall_seconds"}) {
+  for (const char* key :
+       {"iteration", "env_steps", "mean_return", "success_rate", "episode_length", "policy_loss",
+        "value_loss", "entropy", "approx_kl", "clip_fraction", "explained_variance",
+        "learning_rate", "action_std", "steps_per_second", "wall_seconds"}) {
     EXPECT_TRUE(lines.back().contains(key)) << key;
   }
   EXPECT_EQ(lines.back()["env_steps"], 8 * 24 * 6);
@@ -198,7 +199,8 @@ TEST(RunTraining, ThreadCountDoesNotChangeTheResult) {
   ASSERT_EQ(lb.size(), 4u);
   ASSERT_EQ(lr.size(), 4u);
   for (std::size_t i = 0; i < la.size(); ++i) {
-    for (const char* key : {"mean_return", "policy_loss", "value_loss", "approx_kl", "action_std"}) {
+    for (const char* key :
+         {"mean_return", "policy_loss", "value_loss", "approx_kl", "action_std"}) {
       EXPECT_EQ(la[i][key], lb[i][key]) << key << " at " << i;
       EXPECT_EQ(la[i][key], lr[i][key]) << key << " at " << i;
     }
@@ -391,7 +393,7 @@ TEST(HandoffTracker, EvalPlateauWaitsForAClearGain) {
   EXPECT_EQ(flat.Check(4000, 10), StopReason::kEvalPlateau);
   HandoffTracker h(b);
   EXPECT_EQ(h.Check(5000, 10), StopReason::kNone);  // nothing before the first evaluation
-  h.ObserveEval(0.5, 1000, 100);  // best 0.5; 2 SE = 0.1
+  h.ObserveEval(0.5, 1000, 100);                    // best 0.5; 2 SE = 0.1
   EXPECT_EQ(h.Check(1999, 10), StopReason::kNone);
   EXPECT_EQ(h.Check(2000, 10), StopReason::kEvalPlateau);
   h.ObserveEval(0.55, 1500, 100);  // within the margin: the clock runs on, the bar rises
@@ -428,8 +430,11 @@ TEST(RunTraining, SelectBestValidationKeepsTheBestEvaluatedPolicy) {
   // the best evaluation: highest success, ties to the higher return, then the earlier
   std::size_t best = 0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const double s = lines[i]["eval_success"].get<double>(), bs = lines[best]["eval_success"].get<double>();
-    if (s > bs || (s == bs && lines[i]["eval_return"].get<double>() > lines[best]["eval_return"].get<double>())) best = i;
+    const double s = lines[i]["eval_success"].get<double>(),
+                 bs = lines[best]["eval_success"].get<double>();
+    if (s > bs || (s == bs && lines[i]["eval_return"].get<double>() >
+                                  lines[best]["eval_return"].get<double>()))
+      best = i;
   }
   ASSERT_NE(best, lines.size() - 1) << "the test needs a run whose last evaluation is not its best";
   const Checkpoint final_ck = LoadCheckpoint(out / "checkpoints/final.ckpt", "reach");
@@ -438,8 +443,10 @@ TEST(RunTraining, SelectBestValidationKeepsTheBestEvaluatedPolicy) {
   std::ifstream s(out / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(s);
   EXPECT_EQ(summary["select"]["rule"], "best_validation");
-  EXPECT_EQ(summary["select"]["iteration"].get<std::int64_t>(), lines[best]["iteration"].get<std::int64_t>());
-  EXPECT_EQ(summary["ppo_env_steps"].get<std::int64_t>(), 8 * 24 * 8);  // the whole budget was spent
+  EXPECT_EQ(summary["select"]["iteration"].get<std::int64_t>(),
+            lines[best]["iteration"].get<std::int64_t>());
+  EXPECT_EQ(summary["ppo_env_steps"].get<std::int64_t>(),
+            8 * 24 * 8);  // the whole budget was spent
   // the rule needs the evaluations it selects among
   c.ppo.eval_every = 0;
   EXPECT_THROW(ParseConfig(ConfigToYaml(c), "test"), UsageError);

@@ -30,18 +30,19 @@ double BinomialStdError(double p) { return std::sqrt(p * (1.0 - p) / kEvalEpisod
 EvalResult MeanActionEval(const fs::path& checkpoint, const Config& cfg) {
   const TaskEntry& task = FindTask("reach");
   const EvalOptions eo{.episodes = kEvalEpisodes, .seed = cfg.eval.seed, .threads = 2};
-  return EvaluateMeanActions(task, LoadTaskModel(task), PolicyFromCheckpoint(LoadCheckpoint(checkpoint)),
-                             eo);
+  return EvaluateMeanActions(task, LoadTaskModel(task),
+                             PolicyFromCheckpoint(LoadCheckpoint(checkpoint)), eo);
 }
 
 TEST(EsLong, TdesImprovesAnUndertrainedReachPpoPolicy) {
-  const fs::path root = fs::temp_directory_path() / ("tdes_long_es_reach_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("tdes_long_es_reach_" + std::to_string(::getpid()));
   // PPO hands over after 40% of a 1.2M-step budget, long before it solves the task; TD-ES with
   // configs/reach.yaml's ES settings spends the remaining 720k steps (about 45 generations)
-  const Config cfg = LoadConfig(fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
-                                {"threads=2", "budget.total_env_steps=1200000",
-                                 "budget.handoff.success_rate=1.0", "budget.handoff.max_fraction=0.4",
-                                 "ppo.eval_every=0", "ppo.select=last", "es.method=tdes"});
+  const Config cfg = LoadConfig(
+      fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
+      {"threads=2", "budget.total_env_steps=1200000", "budget.handoff.success_rate=1.0",
+       "budget.handoff.max_fraction=0.4", "ppo.eval_every=0", "ppo.select=last", "es.method=tdes"});
   TrainOptions t;
   t.config = cfg;
   t.out = root / "ppo";
@@ -59,12 +60,13 @@ TEST(EsLong, TdesImprovesAnUndertrainedReachPpoPolicy) {
 
   const EvalResult before = MeanActionEval(ppo.checkpoint, cfg);
   const EvalResult after = MeanActionEval(es.checkpoint, cfg);
-  std::printf("reach mean-action eval, %d episodes: PPO at %lld steps: success %.3f, return %.3f +- %.3f; "
-              "after TD-ES (%lld generations, %lld steps): success %.3f, return %.3f +- %.3f\n",
-              kEvalEpisodes, static_cast<long long>(ppo.ppo_env_steps), before.success_rate,
-              before.mean_return, before.std_return, static_cast<long long>(es.generations),
-              static_cast<long long>(es.es_env_steps), after.success_rate, after.mean_return,
-              after.std_return);
+  std::printf(
+      "reach mean-action eval, %d episodes: PPO at %lld steps: success %.3f, return %.3f +- %.3f; "
+      "after TD-ES (%lld generations, %lld steps): success %.3f, return %.3f +- %.3f\n",
+      kEvalEpisodes, static_cast<long long>(ppo.ppo_env_steps), before.success_rate,
+      before.mean_return, before.std_return, static_cast<long long>(es.generations),
+      static_cast<long long>(es.es_env_steps), after.success_rate, after.mean_return,
+      after.std_return);
   RecordProperty("success_before", std::to_string(before.success_rate));
   RecordProperty("success_after", std::to_string(after.success_rate));
   // The same eval episodes before and after (common random numbers). The refined policy earns
@@ -74,7 +76,8 @@ TEST(EsLong, TdesImprovesAnUndertrainedReachPpoPolicy) {
   // than two binomial standard errors.
   const double return_se = std::hypot(StdError(before.std_return), StdError(after.std_return));
   EXPECT_GT(after.mean_return - before.mean_return, 2.0 * return_se);
-  const double success_se = std::hypot(BinomialStdError(before.success_rate), BinomialStdError(after.success_rate));
+  const double success_se =
+      std::hypot(BinomialStdError(before.success_rate), BinomialStdError(after.success_rate));
   EXPECT_GT(after.success_rate - before.success_rate, -2.0 * success_se);
   fs::remove_all(root);
 }

@@ -21,25 +21,26 @@ namespace fs = std::filesystem;
 TEST(ReachLearning, ConfigReachesNinetyPercentSuccess) {
   TrainOptions o;
   // the PPO-only run to the config's full 3M-step budget (the config hands over at 50% otherwise)
-  o.config = LoadConfig(fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
-                        {"threads=2", "budget.handoff.enabled=false", "ppo.eval_every=0", "ppo.select=last"});
+  o.config = LoadConfig(
+      fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
+      {"threads=2", "budget.handoff.enabled=false", "ppo.eval_every=0", "ppo.select=last"});
   o.out = fs::temp_directory_path() / ("tdes_long_reach_" + std::to_string(::getpid()));
   o.force = true;
   o.log_every_seconds = 30.0;
   const auto t0 = std::chrono::steady_clock::now();
   const TrainResult r = RunTraining(o);
-  const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double train_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const Checkpoint c = LoadCheckpoint(r.checkpoint, "reach");
   auto policy = std::make_shared<Policy>(PolicyFromCheckpoint(c));
   auto ws = std::make_shared<PolicyBuffers>();
   const EvalOptions eo{.episodes = 200, .seed = o.config.eval.seed, .threads = 2};
   const TaskEntry& task = FindTask("reach");
-  const EvalResult e = Evaluate(task, LoadTaskModel(task),
-                                [policy, ws](VecEnv&, const RowMatrix& obs, RowMatrix& act) {
-                                  policy->Act(obs, act, *ws);
-                                },
-                                eo);
+  const EvalResult e = Evaluate(
+      task, LoadTaskModel(task),
+      [policy, ws](VecEnv&, const RowMatrix& obs, RowMatrix& act) { policy->Act(obs, act, *ws); },
+      eo);
   std::printf("reach: %lld env steps, %.1f s training, eval success %.3f (any %.3f), return %.3f\n",
               static_cast<long long>(r.ppo_env_steps), train_s, e.success_rate, e.success_any_rate,
               e.mean_return);

@@ -81,7 +81,7 @@ TEST(Mlp, ActivationValues) {
     in << -0.5, 0.7;
     MlpBuffers ws;
     const RowMatrix& out = net.Forward(in, ws);
-    const double neg = act == Activation::kElu ? std::expm1(-0.5)
+    const double neg = act == Activation::kElu    ? std::expm1(-0.5)
                        : act == Activation::kTanh ? std::tanh(-0.5)
                                                   : 0.0;
     const double pos = act == Activation::kTanh ? std::tanh(0.7) : 0.7;

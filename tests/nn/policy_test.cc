@@ -22,10 +22,11 @@ TEST(Gaussian, LogProbEntropyAndKlMatchClosedForms) {
   Vector lp;
   GaussianLogProb(mean, log_std, act, lp);
   const double l2pi = std::log(2 * std::numbers::pi);
-  const double expected = (-0.5 * 1.0 - std::log(0.5) - 0.5 * l2pi) +
-                          (-0.5 * 0.25 - std::log(2.0) - 0.5 * l2pi);
+  const double expected =
+      (-0.5 * 1.0 - std::log(0.5) - 0.5 * l2pi) + (-0.5 * 0.25 - std::log(2.0) - 0.5 * l2pi);
   EXPECT_NEAR(lp[0], expected, 1e-12);
-  EXPECT_NEAR(GaussianEntropy(log_std), 2 * 0.5 * (1 + l2pi) + std::log(0.5) + std::log(2.0), 1e-12);
+  EXPECT_NEAR(GaussianEntropy(log_std), 2 * 0.5 * (1 + l2pi) + std::log(0.5) + std::log(2.0),
+              1e-12);
 
   // KL(N(0,1) || N(1, 2^2)) = log 2 + (1 + 1) / 8 - 1/2 per dim
   RowMatrix m0 = RowMatrix::Zero(1, 1), m1 = RowMatrix::Constant(1, 1, 1.0);

@@ -103,7 +103,8 @@ json NetToJson(const CheckpointNet& n) {
 
 long NetParamCount(const std::vector<int>& sizes) {
   long count = 0;
-  for (std::size_t l = 1; l < sizes.size(); ++l) count += static_cast<long>(sizes[l]) * (sizes[l - 1] + 1);
+  for (std::size_t l = 1; l < sizes.size(); ++l)
+    count += static_cast<long>(sizes[l]) * (sizes[l - 1] + 1);
   return count;
 }
 
@@ -136,7 +137,8 @@ std::vector<std::pair<std::string, int>> TermsFromJson(const Reader& r, const js
   if (!list.is_array()) r.Fail(path + "." + key, "is not a list");
   std::vector<std::pair<std::string, int>> terms;
   for (const json& t : list) {
-    terms.emplace_back(r.Str(t, "name", path + "." + key), static_cast<int>(r.Int(t, "dim", path + "." + key)));
+    terms.emplace_back(r.Str(t, "name", path + "." + key),
+                       static_cast<int>(r.Int(t, "dim", path + "." + key)));
   }
   return terms;
 }
@@ -188,7 +190,8 @@ json ToBinary(const double* x, std::size_t n) {
 std::vector<double> FromBinary(const json& j, const std::string& what, long expected) {
   if (!j.is_binary()) throw UsageError("'" + what + "' is not a float64 byte string");
   const auto& bytes = j.get_binary();
-  if (bytes.size() % 8 != 0) throw UsageError("'" + what + "' has a length that is not a multiple of 8");
+  if (bytes.size() % 8 != 0)
+    throw UsageError("'" + what + "' has a length that is not a multiple of 8");
   const std::size_t n = bytes.size() / 8;
   if (expected >= 0 && n != static_cast<std::size_t>(expected)) {
     throw UsageError("'" + what + "' holds " + std::to_string(n) + " values, expected " +
@@ -215,7 +218,8 @@ Rng::Snapshot RngSnapshotFromJson(const json& j, const std::string& what) {
     throw UsageError("'" + what + "' is not a random-stream state");
   }
   for (int k = 0; k < 4; ++k) {
-    if (!j["s"][k].is_number_unsigned()) throw UsageError("'" + what + "' is not a random-stream state");
+    if (!j["s"][k].is_number_unsigned())
+      throw UsageError("'" + what + "' is not a random-stream state");
     snap.s[k] = j["s"][k].get<std::uint64_t>();
   }
   snap.has_spare = j["has_spare"].get<bool>();
@@ -276,7 +280,8 @@ json CheckpointToJson(const Checkpoint& c) {
 
 Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   const Reader r(source);
-  if (!j.is_object()) throw UsageError(source + ": not a tdes checkpoint (the document is not a map)");
+  if (!j.is_object())
+    throw UsageError(source + ": not a tdes checkpoint (the document is not a map)");
   if (!j.contains("format") || j["format"] != kCheckpointFormat) {
     throw UsageError(source + ": not a tdes checkpoint (format is not \"" +
                      std::string(kCheckpointFormat) + "\")");
@@ -308,7 +313,8 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
                               std::to_string(c.action_dim));
   }
   c.critic = NetFromJson(r, r.At(j, "critic", ""), "critic");
-  if (!c.critic.sizes.empty() && (c.critic.sizes.front() != c.obs_dim || c.critic.sizes.back() != 1)) {
+  if (!c.critic.sizes.empty() &&
+      (c.critic.sizes.front() != c.obs_dim || c.critic.sizes.back() != 1)) {
     r.Fail("critic.sizes", "does not map obs_dim " + std::to_string(c.obs_dim) + " to 1");
   }
   c.log_std = r.Array(j, "log_std", "", c.action_dim);
@@ -420,8 +426,8 @@ json ParseCbor(const std::vector<std::uint8_t>& bytes, const std::string& source
   try {
     ok = json::sax_parse(bytes, &sax, json::input_format_t::cbor);
   } catch (const json::exception& e) {
-    throw UsageError(source + ": not a readable tdes checkpoint (truncated or corrupt CBOR: " +
-                     e.what() + ")");
+    throw UsageError(
+        source + ": not a readable tdes checkpoint (truncated or corrupt CBOR: " + e.what() + ")");
   }
   if (sax.too_deep()) {
     throw UsageError(source + ": not a tdes checkpoint (CBOR nested deeper than " +

@@ -18,11 +18,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tdes/core/build_isa.h"
 #include "tdes/core/rng.h"
@@ -92,7 +91,9 @@ struct Checkpoint {
 
 // little-endian float64 byte strings, for arrays inside `state`
 nlohmann::json ToBinary(const double* x, std::size_t n);
-inline nlohmann::json ToBinary(const std::vector<double>& x) { return ToBinary(x.data(), x.size()); }
+inline nlohmann::json ToBinary(const std::vector<double>& x) {
+  return ToBinary(x.data(), x.size());
+}
 // throws UsageError("<what>: ...") on a wrong type or length (expected < 0: any length)
 std::vector<double> FromBinary(const nlohmann::json& j, const std::string& what,
                                long expected = -1);

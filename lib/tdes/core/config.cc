@@ -154,7 +154,8 @@ std::vector<double> PerDimension(const Ctx& ctx, const YAML::Node& n, const std:
   if (n.IsScalar()) {
     v.push_back(read(ctx, n, path));
   } else if (n.IsSequence()) {
-    for (std::size_t k = 0; k < n.size(); ++k) v.push_back(read(ctx, n[k], path + "[" + std::to_string(k) + "]"));
+    for (std::size_t k = 0; k < n.size(); ++k)
+      v.push_back(read(ctx, n[k], path + "[" + std::to_string(k) + "]"));
   } else {
     ctx.Fail(n, path, "expected " + expected + " or a list of them, got " + Shown(n));
   }
@@ -163,16 +164,17 @@ std::vector<double> PerDimension(const Ctx& ctx, const YAML::Node& n, const std:
 int IntAtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
                std::int64_t hi = std::numeric_limits<int>::max()) {
   const std::int64_t x = ReadInt(ctx, n, path);
-  const std::string expected = hi == std::numeric_limits<int>::max()
-                                   ? "an integer >= " + std::to_string(lo)
-                                   : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const std::string expected =
+      hi == std::numeric_limits<int>::max()
+          ? "an integer >= " + std::to_string(lo)
+          : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   Require(ctx, n, path, x >= lo && x <= hi, expected, std::to_string(x));
   return static_cast<int>(x);
 }
 
 // env-step counts, which can exceed int's range
-std::int64_t Int64AtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
-                          const std::string& note = "") {
+std::int64_t Int64AtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path,
+                          std::int64_t lo, const std::string& note = "") {
   const std::int64_t x = ReadInt(ctx, n, path);
   Require(ctx, n, path, x >= lo, "an integer >= " + std::to_string(lo) + note, std::to_string(x));
   return x;
@@ -201,7 +203,8 @@ using Handler = std::function<void(const YAML::Node&, const std::string&)>;
 void Section(const Ctx& ctx, const YAML::Node& node, const std::string& path,
              const std::vector<std::pair<std::string, Handler>>& fields) {
   if (!node || node.IsNull()) return;
-  if (!node.IsMap()) ctx.Fail(node, path.empty() ? "(top level)" : path, "expected a map, got " + Shown(node));
+  if (!node.IsMap())
+    ctx.Fail(node, path.empty() ? "(top level)" : path, "expected a map, got " + Shown(node));
   std::map<std::string, YAML::Node> seen;
   for (auto it = node.begin(); it != node.end(); ++it) {
     if (!it->first.IsScalar()) {
@@ -212,12 +215,14 @@ void Section(const Ctx& ctx, const YAML::Node& node, const std::string& path,
     const std::string sub = path.empty() ? key : path + "." + key;
     if (const auto first = seen.find(key); first != seen.end()) {
       const YAML::Mark m = first->second.Mark();
-      ctx.Fail(it->first, sub,
-               "duplicate key" + (m.line >= 0 ? " (first at line " + std::to_string(m.line + 1) + ")"
-                                             : std::string()));
+      ctx.Fail(
+          it->first, sub,
+          "duplicate key" + (m.line >= 0 ? " (first at line " + std::to_string(m.line + 1) + ")"
+                                         : std::string()));
     }
     seen.emplace(key, it->first);
-    auto f = std::find_if(fields.begin(), fields.end(), [&](const auto& p) { return p.first == key; });
+    auto f =
+        std::find_if(fields.begin(), fields.end(), [&](const auto& p) { return p.first == key; });
     if (f == fields.end()) {
       std::vector<std::string> names;
       for (const auto& p : fields) names.push_back(p.first);
@@ -228,27 +233,28 @@ void Section(const Ctx& ctx, const YAML::Node& node, const std::string& path,
 }
 
 void ReadNet(const Ctx& ctx, const YAML::Node& node, const std::string& path, NetConfig& c) {
-  Section(ctx, node, path,
-          {{"hidden",
-            [&](const YAML::Node& n, const std::string& p) {
-              if (!n.IsSequence() || n.size() == 0) {
-                ctx.Fail(n, p, "expected a non-empty list of layer sizes, got " + Shown(n));
-              }
-              c.hidden.clear();
-              for (std::size_t k = 0; k < n.size(); ++k) {
-                c.hidden.push_back(IntAtLeast(ctx, n[k], p + "[" + std::to_string(k) + "]", 1, 65536));
-              }
-            }},
-           {"activation", [&](const YAML::Node& n, const std::string& p) {
-              c.activation = ReadChoice(ctx, n, p, {"elu", "tanh", "relu"});
-            }}});
+  Section(
+      ctx, node, path,
+      {{"hidden",
+        [&](const YAML::Node& n, const std::string& p) {
+          if (!n.IsSequence() || n.size() == 0) {
+            ctx.Fail(n, p, "expected a non-empty list of layer sizes, got " + Shown(n));
+          }
+          c.hidden.clear();
+          for (std::size_t k = 0; k < n.size(); ++k) {
+            c.hidden.push_back(IntAtLeast(ctx, n[k], p + "[" + std::to_string(k) + "]", 1, 65536));
+          }
+        }},
+       {"activation", [&](const YAML::Node& n, const std::string& p) {
+          c.activation = ReadChoice(ctx, n, p, {"elu", "tanh", "relu"});
+        }}});
 }
 
 Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
   Config c;
   YAML::Node task_node;
-  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, init_std_node, noise_correlation_node,
-      curriculum_node, ppo_select_node, es_select_node;
+  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, init_std_node,
+      noise_correlation_node, curriculum_node, ppo_select_node, es_select_node;
   Section(
       ctx, root, "",
       {{"task",
@@ -262,12 +268,13 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
           task_node = n;
         }},
        {"seed", [&](const YAML::Node& n, const std::string& p) { c.seed = ReadSeed(ctx, n, p); }},
-       {"threads",
-        [&](const YAML::Node& n, const std::string& p) { c.threads = IntAtLeast(ctx, n, p, 0, 4096); }},
+       {"threads", [&](const YAML::Node& n,
+                       const std::string& p) { c.threads = IntAtLeast(ctx, n, p, 0, 4096); }},
        {"env",
         [&](const YAML::Node& n, const std::string& p) {
           Section(ctx, n, p,
-                  {{"num_envs", [&](const YAML::Node& v, const std::string& q) {
+                  {{"num_envs",
+                    [&](const YAML::Node& v, const std::string& q) {
                       c.env.num_envs = IntAtLeast(ctx, v, q, 1, 1 << 20);
                     }},
                    {"curriculum_env_steps", [&](const YAML::Node& v, const std::string& q) {
@@ -277,43 +284,87 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
         }},
        {"budget",
         [&](const YAML::Node& n, const std::string& p) {
-          Section(
-              ctx, n, p,
-              {{"total_env_steps",
-                [&](const YAML::Node& v, const std::string& q) { c.budget.total_env_steps = Int64AtLeast(ctx, v, q, 1); }},
-               {"handoff", [&](const YAML::Node& v, const std::string& q) {
-                  HandoffConfig& h = c.budget.handoff;
-                  Section(ctx, v, q,
-                          {{"enabled", [&](const YAML::Node& w, const std::string& r) { h.enabled = ReadBool(ctx, w, r); }},
-                           {"success_rate", [&](const YAML::Node& w, const std::string& r) { h.success_rate = Unit(ctx, w, r); }},
-                           {"eval_success_rate", [&](const YAML::Node& w, const std::string& r) { h.eval_success_rate = Unit(ctx, w, r); }},
-                           {"window", [&](const YAML::Node& w, const std::string& r) { h.window = IntAtLeast(ctx, w, r, 1); }},
-                           {"plateau_iterations", [&](const YAML::Node& w, const std::string& r) { h.plateau_iterations = IntAtLeast(ctx, w, r, 0); }},
-                           {"plateau_env_steps", [&](const YAML::Node& w, const std::string& r) { h.plateau_env_steps = Int64AtLeast(ctx, w, r, 0, " (0 = off)"); }},
-                           {"plateau_margin_se", [&](const YAML::Node& w, const std::string& r) { h.plateau_margin_se = NonNegative(ctx, w, r); }},
-                           {"plateau_min_success", [&](const YAML::Node& w, const std::string& r) { h.plateau_min_success = Unit(ctx, w, r); }},
-                           {"max_fraction", [&](const YAML::Node& w, const std::string& r) { h.max_fraction = HalfOpenUnit(ctx, w, r); }}});
-                }}});
+          Section(ctx, n, p,
+                  {{"total_env_steps",
+                    [&](const YAML::Node& v, const std::string& q) {
+                      c.budget.total_env_steps = Int64AtLeast(ctx, v, q, 1);
+                    }},
+                   {"handoff", [&](const YAML::Node& v, const std::string& q) {
+                      HandoffConfig& h = c.budget.handoff;
+                      Section(ctx, v, q,
+                              {{"enabled",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.enabled = ReadBool(ctx, w, r);
+                                }},
+                               {"success_rate",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.success_rate = Unit(ctx, w, r);
+                                }},
+                               {"eval_success_rate",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.eval_success_rate = Unit(ctx, w, r);
+                                }},
+                               {"window",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.window = IntAtLeast(ctx, w, r, 1);
+                                }},
+                               {"plateau_iterations",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.plateau_iterations = IntAtLeast(ctx, w, r, 0);
+                                }},
+                               {"plateau_env_steps",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.plateau_env_steps = Int64AtLeast(ctx, w, r, 0, " (0 = off)");
+                                }},
+                               {"plateau_margin_se",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.plateau_margin_se = NonNegative(ctx, w, r);
+                                }},
+                               {"plateau_min_success",
+                                [&](const YAML::Node& w, const std::string& r) {
+                                  h.plateau_min_success = Unit(ctx, w, r);
+                                }},
+                               {"max_fraction", [&](const YAML::Node& w, const std::string& r) {
+                                  h.max_fraction = HalfOpenUnit(ctx, w, r);
+                                }}});
+                    }}});
         }},
        {"ppo",
         [&](const YAML::Node& n, const std::string& p) {
           PpoConfig& o = c.ppo;
           Section(
               ctx, n, p,
-              {{"steps_per_env", [&](const YAML::Node& v, const std::string& q) { o.steps_per_env = IntAtLeast(ctx, v, q, 1, 100000); }},
-               {"learning_rate", [&](const YAML::Node& v, const std::string& q) {
-                  o.learning_rate = ReadDouble(ctx, v, q);
-                  Require(ctx, v, q, o.learning_rate > 0.0 && o.learning_rate <= 1.0, "a number in (0, 1]", Num(o.learning_rate));
+              {{"steps_per_env",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.steps_per_env = IntAtLeast(ctx, v, q, 1, 100000);
                 }},
-               {"schedule", [&](const YAML::Node& v, const std::string& q) { o.schedule = ReadChoice(ctx, v, q, {"adaptive", "fixed", "linear"}); }},
-               {"desired_kl", [&](const YAML::Node& v, const std::string& q) { o.desired_kl = Positive(ctx, v, q); }},
-               {"gamma", [&](const YAML::Node& v, const std::string& q) { o.gamma = Unit(ctx, v, q); }},
+               {"learning_rate",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.learning_rate = ReadDouble(ctx, v, q);
+                  Require(ctx, v, q, o.learning_rate > 0.0 && o.learning_rate <= 1.0,
+                          "a number in (0, 1]", Num(o.learning_rate));
+                }},
+               {"schedule",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.schedule = ReadChoice(ctx, v, q, {"adaptive", "fixed", "linear"});
+                }},
+               {"desired_kl", [&](const YAML::Node& v,
+                                  const std::string& q) { o.desired_kl = Positive(ctx, v, q); }},
+               {"gamma",
+                [&](const YAML::Node& v, const std::string& q) { o.gamma = Unit(ctx, v, q); }},
                {"lam", [&](const YAML::Node& v, const std::string& q) { o.lam = Unit(ctx, v, q); }},
-               {"clip", [&](const YAML::Node& v, const std::string& q) { o.clip = Positive(ctx, v, q); }},
-               {"value_clip", [&](const YAML::Node& v, const std::string& q) { o.value_clip = ReadBool(ctx, v, q); }},
-               {"entropy_coef", [&](const YAML::Node& v, const std::string& q) { o.entropy_coef = NonNegative(ctx, v, q); }},
+               {"clip",
+                [&](const YAML::Node& v, const std::string& q) { o.clip = Positive(ctx, v, q); }},
+               {"value_clip", [&](const YAML::Node& v,
+                                  const std::string& q) { o.value_clip = ReadBool(ctx, v, q); }},
+               {"entropy_coef",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.entropy_coef = NonNegative(ctx, v, q);
+                }},
                {"entropy_decay_start",
-                [&](const YAML::Node& v, const std::string& q) { o.entropy_decay_start = Int64AtLeast(ctx, v, q, 0); }},
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.entropy_decay_start = Int64AtLeast(ctx, v, q, 0);
+                }},
                {"entropy_decay_steps",
                 [&](const YAML::Node& v, const std::string& q) {
                   o.entropy_decay_steps = Int64AtLeast(ctx, v, q, 0, " (0 = constant)");
@@ -325,14 +376,24 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                           "a number in [-1, 1]", Num(o.entropy_coef_final));
                   entropy_final_node = v;
                 }},
-               {"value_coef", [&](const YAML::Node& v, const std::string& q) { o.value_coef = NonNegative(ctx, v, q); }},
-               {"epochs", [&](const YAML::Node& v, const std::string& q) { o.epochs = IntAtLeast(ctx, v, q, 1, 1000); }},
-               {"minibatches", [&](const YAML::Node& v, const std::string& q) { o.minibatches = IntAtLeast(ctx, v, q, 1); minibatch_node = v; }},
-               {"max_grad_norm", [&](const YAML::Node& v, const std::string& q) { o.max_grad_norm = Positive(ctx, v, q); }},
+               {"value_coef", [&](const YAML::Node& v,
+                                  const std::string& q) { o.value_coef = NonNegative(ctx, v, q); }},
+               {"epochs", [&](const YAML::Node& v,
+                              const std::string& q) { o.epochs = IntAtLeast(ctx, v, q, 1, 1000); }},
+               {"minibatches",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.minibatches = IntAtLeast(ctx, v, q, 1);
+                  minibatch_node = v;
+                }},
+               {"max_grad_norm",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.max_grad_norm = Positive(ctx, v, q);
+                }},
                {"init_std",
                 [&](const YAML::Node& v, const std::string& q) {
                   o.init_std = PerDimension(ctx, v, q, Positive, "a number > 0");
-                  if (o.init_std.empty()) ctx.Fail(v, q, "expected a number > 0 or a list of them, got an empty list");
+                  if (o.init_std.empty())
+                    ctx.Fail(v, q, "expected a number > 0 or a list of them, got an empty list");
                   init_std_node = v;
                 }},
                {"noise_correlation",
@@ -340,49 +401,117 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
                   o.noise_correlation = PerDimension(ctx, v, q, Unit, "a number in [0, 1]");
                   noise_correlation_node = v;
                 }},
-               {"normalize_observations", [&](const YAML::Node& v, const std::string& q) { o.normalize_observations = ReadBool(ctx, v, q); }},
-               {"obs_clip", [&](const YAML::Node& v, const std::string& q) { o.obs_clip = Positive(ctx, v, q); }},
-               {"actor", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.actor); }},
-               {"critic", [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.critic); }},
-               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { o.checkpoint_every = IntAtLeast(ctx, v, q, 0); }},
-               {"eval_every", [&](const YAML::Node& v, const std::string& q) { o.eval_every = IntAtLeast(ctx, v, q, 0); }},
-               {"select", [&](const YAML::Node& v, const std::string& q) { o.select = ReadChoice(ctx, v, q, kSelectRules); ppo_select_node = v; }}});
+               {"normalize_observations",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.normalize_observations = ReadBool(ctx, v, q);
+                }},
+               {"obs_clip", [&](const YAML::Node& v,
+                                const std::string& q) { o.obs_clip = Positive(ctx, v, q); }},
+               {"actor",
+                [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.actor); }},
+               {"critic",
+                [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.critic); }},
+               {"checkpoint_every",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.checkpoint_every = IntAtLeast(ctx, v, q, 0);
+                }},
+               {"eval_every",
+                [&](const YAML::Node& v, const std::string& q) {
+                  o.eval_every = IntAtLeast(ctx, v, q, 0);
+                }},
+               {"select", [&](const YAML::Node& v, const std::string& q) {
+                  o.select = ReadChoice(ctx, v, q, kSelectRules);
+                  ppo_select_node = v;
+                }}});
         }},
        {"es",
         [&](const YAML::Node& n, const std::string& p) {
           EsConfig& e = c.es;
           Section(
               ctx, n, p,
-              {{"method", [&](const YAML::Node& v, const std::string& q) {
+              {{"method",
+                [&](const YAML::Node& v, const std::string& q) {
                   // "triangular", the law's name, is an alias of the method tdes (docs/es.md)
-                  e.method = ReadString(ctx, v, q) == "triangular" ? "tdes" : ReadChoice(ctx, v, q, kEsMethods);
+                  e.method = ReadString(ctx, v, q) == "triangular"
+                                 ? "tdes"
+                                 : ReadChoice(ctx, v, q, kEsMethods);
                 }},
-               {"beta", [&](const YAML::Node& v, const std::string& q) { e.beta = Positive(ctx, v, q); }},
-               {"truncated_std", [&](const YAML::Node& v, const std::string& q) { e.truncated_std = Positive(ctx, v, q); }},
-               {"sigma", [&](const YAML::Node& v, const std::string& q) { e.sigma = Positive(ctx, v, q); }},
-               {"sigma_decay", [&](const YAML::Node& v, const std::string& q) { e.sigma_decay = HalfOpenUnit(ctx, v, q); }},
-               {"sigma_min", [&](const YAML::Node& v, const std::string& q) { e.sigma_min = Positive(ctx, v, q); sigma_min_node = v; }},
-               {"learning_rate", [&](const YAML::Node& v, const std::string& q) { e.learning_rate = Positive(ctx, v, q); }},
-               {"learning_rate_schedule", [&](const YAML::Node& v, const std::string& q) { e.learning_rate_schedule = ReadChoice(ctx, v, q, {"constant", "sigma"}); }},
-               {"optimizer", [&](const YAML::Node& v, const std::string& q) { e.optimizer = ReadChoice(ctx, v, q, {"sgd", "adam"}); }},
-               {"weight_decay", [&](const YAML::Node& v, const std::string& q) { e.weight_decay = NonNegative(ctx, v, q); }},
-               {"pairs", [&](const YAML::Node& v, const std::string& q) { e.pairs = IntAtLeast(ctx, v, q, 1, 1 << 20); }},
-               {"episodes_per_candidate", [&](const YAML::Node& v, const std::string& q) { e.episodes_per_candidate = IntAtLeast(ctx, v, q, 1, 100000); }},
-               {"action_std", [&](const YAML::Node& v, const std::string& q) { e.action_std = NonNegative(ctx, v, q); }},
-               {"gamma", [&](const YAML::Node& v, const std::string& q) { e.gamma = HalfOpenUnit(ctx, v, q); }},
-               {"fitness", [&](const YAML::Node& v, const std::string& q) { e.fitness = ReadChoice(ctx, v, q, kEsFitness); }},
-               {"select", [&](const YAML::Node& v, const std::string& q) { e.select = ReadChoice(ctx, v, q, kSelectRules); es_select_node = v; }},
-               {"eval_every", [&](const YAML::Node& v, const std::string& q) { e.eval_every = IntAtLeast(ctx, v, q, 0); }},
-               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) { e.checkpoint_every = IntAtLeast(ctx, v, q, 0); }}});
+               {"beta",
+                [&](const YAML::Node& v, const std::string& q) { e.beta = Positive(ctx, v, q); }},
+               {"truncated_std",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.truncated_std = Positive(ctx, v, q);
+                }},
+               {"sigma",
+                [&](const YAML::Node& v, const std::string& q) { e.sigma = Positive(ctx, v, q); }},
+               {"sigma_decay",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.sigma_decay = HalfOpenUnit(ctx, v, q);
+                }},
+               {"sigma_min",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.sigma_min = Positive(ctx, v, q);
+                  sigma_min_node = v;
+                }},
+               {"learning_rate",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.learning_rate = Positive(ctx, v, q);
+                }},
+               {"learning_rate_schedule",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.learning_rate_schedule = ReadChoice(ctx, v, q, {"constant", "sigma"});
+                }},
+               {"optimizer",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.optimizer = ReadChoice(ctx, v, q, {"sgd", "adam"});
+                }},
+               {"weight_decay",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.weight_decay = NonNegative(ctx, v, q);
+                }},
+               {"pairs",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.pairs = IntAtLeast(ctx, v, q, 1, 1 << 20);
+                }},
+               {"episodes_per_candidate",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.episodes_per_candidate = IntAtLeast(ctx, v, q, 1, 100000);
+                }},
+               {"action_std", [&](const YAML::Node& v,
+                                  const std::string& q) { e.action_std = NonNegative(ctx, v, q); }},
+               {"gamma", [&](const YAML::Node& v,
+                             const std::string& q) { e.gamma = HalfOpenUnit(ctx, v, q); }},
+               {"fitness",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.fitness = ReadChoice(ctx, v, q, kEsFitness);
+                }},
+               {"select",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.select = ReadChoice(ctx, v, q, kSelectRules);
+                  es_select_node = v;
+                }},
+               {"eval_every",
+                [&](const YAML::Node& v, const std::string& q) {
+                  e.eval_every = IntAtLeast(ctx, v, q, 0);
+                }},
+               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) {
+                  e.checkpoint_every = IntAtLeast(ctx, v, q, 0);
+                }}});
         }},
        {"eval", [&](const YAML::Node& n, const std::string& p) {
           Section(ctx, n, p,
-                  {{"episodes", [&](const YAML::Node& v, const std::string& q) { c.eval.episodes = IntAtLeast(ctx, v, q, 1, 100000000); }},
-                   {"seed", [&](const YAML::Node& v, const std::string& q) { c.eval.seed = ReadSeed(ctx, v, q); }}});
+                  {{"episodes",
+                    [&](const YAML::Node& v, const std::string& q) {
+                      c.eval.episodes = IntAtLeast(ctx, v, q, 1, 100000000);
+                    }},
+                   {"seed", [&](const YAML::Node& v, const std::string& q) {
+                      c.eval.seed = ReadSeed(ctx, v, q);
+                    }}});
         }}});
 
   if (c.task.empty()) {
-    throw UsageError(ctx.source() + ": task: missing required key (a registered task name, valid: " +
+    throw UsageError(ctx.source() +
+                     ": task: missing required key (a registered task name, valid: " +
                      Choices(TaskNames()) + ")");
   }
   const std::int64_t batch = static_cast<std::int64_t>(c.env.num_envs) * c.ppo.steps_per_env;
@@ -433,7 +562,8 @@ Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
 }
 
 // "a.b.c=value" -> path and value node, inserted into root (creating maps on the way)
-void ApplyOverride(YAML::Node& root, const std::string& text, std::map<std::string, std::string>& where) {
+void ApplyOverride(YAML::Node& root, const std::string& text,
+                   std::map<std::string, std::string>& where) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw UsageError("--set " + text + ": expected key.path=value");
@@ -560,8 +690,10 @@ std::string ConfigToYaml(const Config& c) {
   Line(o, 2, "noise_correlation", List(p.noise_correlation));
   Line(o, 2, "normalize_observations", Bool(p.normalize_observations));
   Line(o, 2, "obs_clip", Num(p.obs_clip));
-  Line(o, 2, "actor", "{hidden: " + List(p.actor.hidden) + ", activation: " + p.actor.activation + "}");
-  Line(o, 2, "critic", "{hidden: " + List(p.critic.hidden) + ", activation: " + p.critic.activation + "}");
+  Line(o, 2, "actor",
+       "{hidden: " + List(p.actor.hidden) + ", activation: " + p.actor.activation + "}");
+  Line(o, 2, "critic",
+       "{hidden: " + List(p.critic.hidden) + ", activation: " + p.critic.activation + "}");
   Line(o, 2, "checkpoint_every", std::to_string(p.checkpoint_every));
   Line(o, 2, "eval_every", std::to_string(p.eval_every));
   Line(o, 2, "select", p.select);
@@ -632,7 +764,8 @@ nlohmann::json ConfigToJson(const Config& c) {
         {"epochs", p.epochs},
         {"minibatches", p.minibatches},
         {"max_grad_norm", p.max_grad_norm},
-        {"init_std", p.init_std.size() == 1 ? nlohmann::json(p.init_std[0]) : nlohmann::json(p.init_std)},
+        {"init_std",
+         p.init_std.size() == 1 ? nlohmann::json(p.init_std[0]) : nlohmann::json(p.init_std)},
         {"noise_correlation", p.noise_correlation},
         {"normalize_observations", p.normalize_observations},
         {"obs_clip", p.obs_clip},

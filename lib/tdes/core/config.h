@@ -1,7 +1,8 @@
 // The run configuration: YAML files mapped onto plain structs whose defaults live here.
 //
 // Keys and meanings are documented in docs/ppo.md and docs/es.md. Loading rejects unknown keys,
-// wrong types and out-of-range values with a UsageError that names the file, line and key path, e.g.
+// wrong types and out-of-range values with a UsageError that names the file, line and key path,
+// e.g.
 //   configs/reach.yaml:12:3: ppo.learning_rate: expected a number > 0, got -1
 // `--set a.b=value` overrides (value parsed as YAML) are applied before validation; errors in
 // them name the override instead of a line. The resolved config round-trips through
@@ -10,10 +11,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace tdes {
 
@@ -26,14 +26,14 @@ struct EnvConfig {
 };
 
 struct HandoffConfig {
-  bool enabled = true;              // false: PPO runs to the full budget (the PPO-only arm)
-  double success_rate = 0.5;        // rolling training success that triggers handoff; 0 = off
+  bool enabled = true;        // false: PPO runs to the full budget (the PPO-only arm)
+  double success_rate = 0.5;  // rolling training success that triggers handoff; 0 = off
   // mean-action success at the periodic evaluation (ppo.eval_every) that triggers handoff; 0 = off.
   // The refiner's candidates act with almost no noise, so this is the success they start from,
   // while rolling training success includes PPO's exploration noise.
   double eval_success_rate = 0.0;
-  int window = 200;                 // finished training episodes in the rolling success
-  int plateau_iterations = 0;       // iterations without a new best return; 0 = off
+  int window = 200;            // finished training episodes in the rolling success
+  int plateau_iterations = 0;  // iterations without a new best return; 0 = off
   // > 0: hand off once no periodic mean-action evaluation (ppo.eval_every) in this many env steps
   // has beaten the best one so far by more than plateau_margin_se binomial standard errors
   // (sqrt(p (1 - p) / eval.episodes) at the best p); 0 = off
@@ -42,7 +42,7 @@ struct HandoffConfig {
   // the plateau counts only once the best evaluation reached this success: a curve still flat
   // at zero has not started, it has not plateaued (the paper hands off at 40-60% success)
   double plateau_min_success = 0.4;
-  double max_fraction = 0.83;       // PPO's share of total_env_steps (always on when enabled)
+  double max_fraction = 0.83;  // PPO's share of total_env_steps (always on when enabled)
 };
 
 struct BudgetConfig {
@@ -97,7 +97,8 @@ struct EsConfig {
   // tdes | gaussian | gaussian_matched | uniform | truncated_gaussian | beta | raised_cosine
   std::string method = "tdes";
   double beta = 2.0;  // shape of the symmetric Beta(beta, beta) law on [-1, 1] (method beta)
-  double truncated_std = 0.5;  // std of the normal before truncation to [-1, 1] (truncated_gaussian)
+  double truncated_std =
+      0.5;  // std of the normal before truncation to [-1, 1] (truncated_gaussian)
   double sigma = 0.0125;
   double sigma_decay = 0.99;
   double sigma_min = 1.0e-3;
@@ -111,7 +112,8 @@ struct EsConfig {
   int pairs = 32;
   int episodes_per_candidate = 1;
   double action_std = 0.01;
-  double gamma = 0.99;  // discount of the candidate fitness (the task's return, not PPO's bias-variance knob)
+  double gamma =
+      0.99;  // discount of the candidate fitness (the task's return, not PPO's bias-variance knob)
   // what a candidate is ranked on (docs/es.md): discounted_return (gamma) | return (undiscounted)
   // | success (the task's final-step success rate over the episodes, ties broken by return)
   std::string fitness = "discounted_return";
@@ -145,8 +147,8 @@ inline const std::vector<std::string> kEsFitness = {"discounted_return", "return
 inline const std::vector<std::string> kSelectRules = {"last", "best_validation"};
 
 inline const std::vector<std::string> kEsMethods = {
-    "tdes", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta",
-    "raised_cosine"};
+    "tdes", "gaussian",     "gaussian_matched", "uniform", "truncated_gaussian",
+    "beta", "raised_cosine"};
 
 // Whether env.curriculum_env_steps has switched the task's reward curriculum on once a run has
 // used env_steps (PPO's, the count a PPO iteration starts from or a checkpoint carries).
@@ -156,7 +158,8 @@ inline bool CurriculumActive(const Config& c, std::int64_t env_steps) {
 
 // Reads, overrides and validates a config file. Every failure is a UsageError naming
 // file:line:column and the key path (or the --set override).
-Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+Config LoadConfig(const std::filesystem::path& file,
+                  const std::vector<std::string>& overrides = {});
 // Same from YAML text; `source` stands for the file name in messages.
 Config ParseConfig(const std::string& yaml, const std::string& source,
                    const std::vector<std::string>& overrides = {});

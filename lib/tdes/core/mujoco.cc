@@ -22,7 +22,9 @@ void OnMujocoWarning(const char* msg) {
 // MuJoCo's default handler prints "Press Enter to exit", waits on stdin and writes
 // MUJOCO_LOG.TXT into the working directory; mju_error's callers never continue after it, so
 // the error leaves through a C++ exception the apps report (exit 1, one line)
-[[noreturn]] void OnMujocoError(const char* msg) { throw RuntimeError(std::string("mujoco: ") + msg); }
+[[noreturn]] void OnMujocoError(const char* msg) {
+  throw RuntimeError(std::string("mujoco: ") + msg);
+}
 
 }  // namespace
 

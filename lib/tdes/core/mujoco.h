@@ -43,5 +43,4 @@ int DataWarningCount(const mjData* d);
 // Id of a named object; throws UsageError naming the missing object and model.
 int RequireId(const mjModel* m, mjtObj type, std::string_view name);
 
-
 }  // namespace tdes

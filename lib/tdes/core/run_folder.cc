@@ -54,7 +54,8 @@ std::string FolderKind(const fs::path& folder) {
   // folders made before the marker: config.yaml beside the run's log
   for (const RunKind k : {RunKind::kTrain, RunKind::kRefine}) {
     const std::string name = RunKindName(k);
-    if (fs::is_regular_file(folder / "config.yaml") && fs::is_regular_file(folder / (name + ".log"))) {
+    if (fs::is_regular_file(folder / "config.yaml") &&
+        fs::is_regular_file(folder / (name + ".log"))) {
       return name;
     }
   }
@@ -168,7 +169,8 @@ void CheckRunFolder(const RunFolderRequest& r) {
   if (r.resume && r.force) throw UsageError("--resume and --force exclude each other");
   CheckOutPath(r.out);
   const bool exists = Exists(r.out);
-  if (exists && !IsDirectory(r.out)) throw UsageError(r.out.string() + " exists and is not a folder");
+  if (exists && !IsDirectory(r.out))
+    throw UsageError(r.out.string() + " exists and is not a folder");
   if (exists && r.probe_lock) {
     const int fd = LockFolder(r.out, false);
     if (fd >= 0) ::close(fd);
@@ -182,8 +184,8 @@ void CheckRunFolder(const RunFolderRequest& r) {
     const std::string kind = FolderKind(r.out);
     if (!kind.empty() && kind != want) {
       throw UsageError("--resume: " + r.out.string() + " is a " + AppOf(kind) +
-                       " run folder, not a " + AppOf(want) + " one (resume it with " +
-                       AppOf(kind) + ")");
+                       " run folder, not a " + AppOf(want) + " one (resume it with " + AppOf(kind) +
+                       ")");
     }
     return;
   }
@@ -217,10 +219,10 @@ RunFolder::RunFolder(const RunFolderRequest& request, const Config& config) : re
       created_ = true;
     }
     lock_fd_ = LockFolder(out, true);
-    const std::string holder = "pid " + std::to_string(::getpid()) + ", " +
-                               AppOf(RunKindName(request_.kind)) + "\n";
-    if (::ftruncate(lock_fd_, 0) != 0 ||
-        ::pwrite(lock_fd_, holder.data(), holder.size(), 0) != static_cast<ssize_t>(holder.size())) {
+    const std::string holder =
+        "pid " + std::to_string(::getpid()) + ", " + AppOf(RunKindName(request_.kind)) + "\n";
+    if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, holder.data(), holder.size(), 0) !=
+                                             static_cast<ssize_t>(holder.size())) {
       throw RuntimeError("cannot write " + (out / kLock).string() + ": " + std::strerror(errno));
     }
     if (!request_.resume) {
@@ -268,7 +270,9 @@ void RunFolder::Started() {
   if (!aside_.empty()) {
     std::error_code ec;
     fs::remove_all(aside_, ec);
-    if (ec) spdlog::warn("could not remove the replaced run folder {}: {}", aside_.string(), ec.message());
+    if (ec)
+      spdlog::warn("could not remove the replaced run folder {}: {}", aside_.string(),
+                   ec.message());
     aside_.clear();
   }
   if (old_lock_fd_ >= 0) ::close(old_lock_fd_);

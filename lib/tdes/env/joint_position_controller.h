@@ -1,4 +1,5 @@
-// Joint-position control of the Panda (Isaac Lab's JointPositionAction + BinaryJointPositionAction).
+// Joint-position control of the Panda (Isaac Lab's JointPositionAction +
+// BinaryJointPositionAction).
 //
 // arm target_j = home_j + scale * a_j for the 7 arm joints (the servo clamps it to the joint
 // range); with a gripper term, a_7 < 0 closes (target 0) and a_7 >= 0 opens (0.04 m per finger).

@@ -7,9 +7,9 @@
 namespace tdes {
 
 PandaIds::PandaIds(const mjModel* m) {
-  static constexpr const char* kJointNames[kJoints] = {
-      "joint1", "joint2", "joint3", "joint4", "joint5",
-      "joint6", "joint7", "finger_joint1", "finger_joint2"};
+  static constexpr const char* kJointNames[kJoints] = {"joint1", "joint2",        "joint3",
+                                                       "joint4", "joint5",        "joint6",
+                                                       "joint7", "finger_joint1", "finger_joint2"};
   for (int i = 0; i < kJoints; ++i) {
     const int j = RequireId(m, mjOBJ_JOINT, kJointNames[i]);
     qpos[i] = m->jnt_qposadr[j];

@@ -33,7 +33,8 @@ void WriteJointPosRel(const PandaIds& ids, const mjData* d, const double* home_q
 void WriteJointVel(const PandaIds& ids, const mjData* d, std::span<double> out);
 // sum of squared joint velocities over the 9 robot joints (Isaac Lab's joint_vel_l2)
 double JointVelL2(const PandaIds& ids, const mjData* d);
-// the two fingers' joint positions summed (m; 0.08 when fully open, more when forced past the limits)
+// the two fingers' joint positions summed (m; 0.08 when fully open, more when forced past the
+// limits)
 double FingerOpening(const PandaIds& ids, const mjData* d);
 // the fastest arm joint's speed as a fraction of its FCI limit (above 1: faster than a Panda moves)
 double MaxArmSpeedRatio(const PandaIds& ids, const mjData* d);

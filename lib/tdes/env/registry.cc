@@ -34,8 +34,6 @@ const TaskEntry& FindTask(std::string_view name) {
   throw UsageError("unknown task '" + std::string(name) + "' (valid: " + valid + ")");
 }
 
-SharedModel LoadTaskModel(const TaskEntry& task) {
-  return LoadModel(AssetDir() / task.spec.scene);
-}
+SharedModel LoadTaskModel(const TaskEntry& task) { return LoadModel(AssetDir() / task.spec.scene); }
 
 }  // namespace tdes

@@ -19,8 +19,8 @@ bool AllFinite(const double* x, int n) {
 
 }  // namespace
 
-VecEnv::VecEnv(std::string_view task, int num_envs, std::uint64_t seed, Stream stream,
-               int threads, double gamma)
+VecEnv::VecEnv(std::string_view task, int num_envs, std::uint64_t seed, Stream stream, int threads,
+               double gamma)
     : VecEnv(FindTask(task), LoadTaskModel(FindTask(task)), num_envs, seed, stream, threads,
              gamma) {}
 
@@ -134,8 +134,7 @@ void VecEnv::ScriptedActions(RowMatrix& actions) {
   actions.resize(n, spec_.action_dim);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int i = 0; i < n; ++i) {
-    envs_[i]->ScriptedAction(
-        {actions.row(i).data(), static_cast<std::size_t>(spec_.action_dim)});
+    envs_[i]->ScriptedAction({actions.row(i).data(), static_cast<std::size_t>(spec_.action_dim)});
   }
 }
 

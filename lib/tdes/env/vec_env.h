@@ -29,8 +29,8 @@ namespace tdes {
 
 struct EpisodeRecord {
   int env = 0;
-  double ret = 0.0;        // undiscounted return
-  double disc_ret = 0.0;   // return discounted by VecEnv's gamma
+  double ret = 0.0;       // undiscounted return
+  double disc_ret = 0.0;  // return discounted by VecEnv's gamma
   int length = 0;
   bool success = false;      // success at the final step
   bool success_any = false;  // success at any step

@@ -22,9 +22,7 @@ void CenteredRanks(std::span<const double> fitness, std::span<double> scores) {
   if (scores.size() != n) throw UsageError("CenteredRanks: scores must match fitness size");
   if (n == 0) return;
   // non-finite values sort first (worst); ties in index order keep the sort deterministic
-  auto key = [&](std::size_t i) {
-    return std::isfinite(fitness[i]) ? fitness[i] : -HUGE_VAL;
-  };
+  auto key = [&](std::size_t i) { return std::isfinite(fitness[i]) ? fitness[i] : -HUGE_VAL; };
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),

@@ -37,8 +37,7 @@ class NoiseGenerator {
   // both candidates of a pair from one pass over u: plus = center + sigma u, minus = center -
   // sigma u (bit-identical to two Candidate calls)
   void Pair(std::uint64_t generation, std::uint64_t pair, double sigma,
-            std::span<const double> center, std::span<double> plus,
-            std::span<double> minus) const;
+            std::span<const double> center, std::span<double> plus, std::span<double> minus) const;
   // one coordinate
   double At(std::uint64_t generation, std::uint64_t pair, std::size_t coordinate) const;
 

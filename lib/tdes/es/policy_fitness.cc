@@ -139,10 +139,10 @@ std::int64_t PolicyFitness::Evaluate(const Population& pop, int begin, int end,
   return total;
 }
 
-double PolicyFitness::EvaluateParameters(std::span<const double> params,
-                                         std::uint64_t generation) {
+double PolicyFitness::EvaluateParameters(std::span<const double> params, std::uint64_t generation) {
   Worker& w = *workers_[0];
-  w.policy.parameters() = Eigen::Map<const Vector>(params.data(), static_cast<Eigen::Index>(params.size()));
+  w.policy.parameters() =
+      Eigen::Map<const Vector>(params.data(), static_cast<Eigen::Index>(params.size()));
   std::vector<Episode> episodes;
   for (int e = 0; e < options_.episodes_per_candidate; ++e) {
     episodes.push_back(RunEpisode(w, w.policy, generation, e));

@@ -43,7 +43,7 @@ struct PolicyFitnessOptions {
   double action_std = 0.01;
   double gamma = 0.99;
   std::uint64_t seed = 0;
-  int threads = 0;  // 0 = all OpenMP threads
+  int threads = 0;          // 0 = all OpenMP threads
   bool curriculum = false;  // the task's reward curriculum on (the one the handoff policy ended on)
 };
 

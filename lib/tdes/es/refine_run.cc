@@ -197,7 +197,8 @@ RefineResult RunRefinement(const RefineOptions& o) {
     s.sigma = resume_ckpt.schedule.sigma;
     s.generation = resume_ckpt.schedule.generation;
     s.env_steps = es.at("env_steps").get<std::int64_t>();
-    s.optimizer = OptimizerStateFromJson(es.at("optimizer"), latest.string() + ": state.es.optimizer");
+    s.optimizer =
+        OptimizerStateFromJson(es.at("optimizer"), latest.string() + ": state.es.optimizer");
     refiner.Restore(s);
     if (select_best) best = ValidationBest::FromJson(es.value("select", json(nullptr)));
   }
@@ -220,10 +221,11 @@ RefineResult RunRefinement(const RefineOptions& o) {
       spdlog::info("resumed {} at generation {} ({} refinement env steps)", latest.string(),
                    refiner.generation(), refiner.env_steps());
     } else {
-      spdlog::info("refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
-                   "refinement budget {} env steps ({} per generation at most)",
-                   from.string(), cfg.task, cfg.seed, cfg.es.method, theta0.size(), ropt.pairs,
-                   cfg.es.episodes_per_candidate, ropt.step_budget, refiner.max_generation_steps());
+      spdlog::info(
+          "refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
+          "refinement budget {} env steps ({} per generation at most)",
+          from.string(), cfg.task, cfg.seed, cfg.es.method, theta0.size(), ropt.pairs,
+          cfg.es.episodes_per_candidate, ropt.step_budget, refiner.max_generation_steps());
     }
     metrics.open(o.out / "metrics.jsonl", std::ios::app);
     if (!metrics) throw RuntimeError("cannot open " + (o.out / "metrics.jsonl").string());
@@ -287,13 +289,13 @@ RefineResult RunRefinement(const RefineOptions& o) {
     CenterEval center;
     const bool evaluate = eval_every > 0 && (g.generation + 1) % eval_every == 0;
     if (root && evaluate) {
-      center = EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
+      center =
+          EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
       result.center_return = center.ret;
       result.center_success = center.success;
       offer(center);
     }
-    const double wall =
-        wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
+    const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
     if (root) {
       const json line = {
           {"generation", g.generation},
@@ -318,9 +320,9 @@ RefineResult RunRefinement(const RefineOptions& o) {
       metrics << line.dump() << "\n";
       metrics.flush();
       if (!metrics) {
-      throw RuntimeError("cannot write " + (o.out / "metrics.jsonl").string() + ": " +
-                         std::strerror(errno));
-    }
+        throw RuntimeError("cannot write " + (o.out / "metrics.jsonl").string() + ": " +
+                           std::strerror(errno));
+      }
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double rate =
           elapsed > 0.0 ? static_cast<double>(refiner.env_steps() - start_steps) / elapsed : 0.0;
@@ -328,7 +330,8 @@ RefineResult RunRefinement(const RefineOptions& o) {
       std::snprintf(msg, sizeof(msg),
                     "gen %lld  steps %lld/%lld  %.0f steps/s  fitness %.3f [%.3f, %.3f]  "
                     "sigma %.2e  |g| %.3g%s",
-                    static_cast<long long>(g.generation), static_cast<long long>(refiner.env_steps()),
+                    static_cast<long long>(g.generation),
+                    static_cast<long long>(refiner.env_steps()),
                     static_cast<long long>(ropt.step_budget), rate, g.mean_fitness, g.min_fitness,
                     g.max_fitness, g.sigma, g.gradient_norm,
                     evaluate ? ("  center " + std::to_string(center.ret) + " success " +
@@ -364,8 +367,10 @@ RefineResult RunRefinement(const RefineOptions& o) {
   if (root && o.progress_line) std::fprintf(stdout, "\n");
 
   // the final center evaluation, if the last generation was not evaluated
-  if (root && (eval_every <= 0 || refiner.generation() % eval_every != 0 || refiner.generation() == 0)) {
-    const CenterEval center = EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
+  if (root &&
+      (eval_every <= 0 || refiner.generation() % eval_every != 0 || refiner.generation() == 0)) {
+    const CenterEval center =
+        EvaluateCenter(task, model, policy, refiner.theta(), cfg, fitness_options.curriculum);
     result.center_return = center.ret;
     result.center_success = center.success;
     offer(center);
@@ -393,22 +398,24 @@ RefineResult RunRefinement(const RefineOptions& o) {
         {"final_sigma", refiner.sigma()},
         {"center_return", NumberOrNull(result.center_return)},
         {"center_success", NumberOrNull(result.center_success)},
-        {"select", {{"rule", cfg.es.select},
-                    {"generation", select_best && !best.empty() ? best.at() : result.generations},
-                    {"validation_success",
-                     select_best && !best.empty() ? NumberOrNull(best.success()) : json(nullptr)},
-                    {"validation_return",
-                     select_best && !best.empty() ? NumberOrNull(best.ret()) : json(nullptr)}}},
+        {"select",
+         {{"rule", cfg.es.select},
+          {"generation", select_best && !best.empty() ? best.at() : result.generations},
+          {"validation_success",
+           select_best && !best.empty() ? NumberOrNull(best.success()) : json(nullptr)},
+          {"validation_return",
+           select_best && !best.empty() ? NumberOrNull(best.ret()) : json(nullptr)}}},
         {"fitness", cfg.es.fitness},
         {"wall_seconds", wall},
         {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
         {"source_revision", TDES_SOURCE_REVISION},
     };
     WriteFileAtomic(o.out / "summary.json", summary.dump(2) + "\n");
-    spdlog::info("refinement stopped after {} generations, {} env steps; center return {} "
-                 "success {}: {}",
-                 result.generations, result.es_env_steps, result.center_return,
-                 result.center_success, result.checkpoint.string());
+    spdlog::info(
+        "refinement stopped after {} generations, {} env steps; center return {} "
+        "success {}: {}",
+        result.generations, result.es_env_steps, result.center_return, result.center_success,
+        result.checkpoint.string());
   }
   comm->Barrier();
   return result;

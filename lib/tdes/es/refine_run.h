@@ -26,9 +26,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"

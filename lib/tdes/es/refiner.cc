@@ -84,8 +84,8 @@ GenerationResult Refiner::Step() {
     scores_ = fitness_all_;
   }
   PairWeights(scores_, weights_);
-  const GradientInfo info = EstimateGradient(noise_, pop.generation, weights_, sigma_, gradient_,
-                                             options_.threads);
+  const GradientInfo info =
+      EstimateGradient(noise_, pop.generation, weights_, sigma_, gradient_, options_.threads);
   optimizer_.Step(theta_, gradient_, update_);
 
   double sum = 0.0;
@@ -105,8 +105,7 @@ GenerationResult Refiner::Step() {
   env_steps_ += r.env_steps;
   ++generation_;
   sigma_ = std::max(options_.sigma_decay * sigma_, options_.sigma_min);
-  r.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 

@@ -34,7 +34,8 @@ struct RefinerOptions {
   double sigma_decay = 0.99;
   double sigma_min = 1e-3;
   EsOptimizerOptions optimizer;
-  // the step of generation t uses optimizer.learning_rate x sigma_t / sigma (es.learning_rate_schedule)
+  // the step of generation t uses optimizer.learning_rate x sigma_t / sigma
+  // (es.learning_rate_schedule)
   bool learning_rate_follows_sigma = false;
   bool centered_ranks = true;     // false: raw fitness (for analysis and tests)
   std::int64_t step_budget = -1;  // env steps refinement may spend; < 0 unlimited
@@ -111,7 +112,8 @@ class Refiner {
   const NoiseGenerator& noise() const { return noise_; }
   std::span<const double> theta() const { return theta_; }
   double sigma() const { return sigma_; }
-  // the step size of the next generation: the base rate, times sigma_t / sigma_0 when it follows sigma
+  // the step size of the next generation: the base rate, times sigma_t / sigma_0 when it follows
+  // sigma
   double learning_rate() const {
     const double base = options_.optimizer.learning_rate;
     return options_.learning_rate_follows_sigma ? base * sigma_ / options_.sigma : base;

@@ -16,7 +16,8 @@ bool ValidationBest::Offer(double success, double ret, std::int64_t at) {
 
 nlohmann::json ValidationBest::ToJson() const {
   if (empty()) return nullptr;
-  return {{"success", success_}, {"return", std::isfinite(ret_) ? nlohmann::json(ret_) : nlohmann::json(nullptr)},
+  return {{"success", success_},
+          {"return", std::isfinite(ret_) ? nlohmann::json(ret_) : nlohmann::json(nullptr)},
           {"at", at_}};
 }
 

@@ -473,9 +473,10 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       runs[m][t] = table.scores[t][m];
       report.per_task[t][m] = Summarize(table.scores[t][m]);
       if (table.scores[t][m].size() == 1) {
-        spdlog::warn("{}: {} on {} has a single run: its bootstrap intervals have zero width and "
-                     "its probabilities of improvement rest on one run",
-                     table.source, table.methods[m], table.tasks[t]);
+        spdlog::warn(
+            "{}: {} on {} has a single run: its bootstrap intervals have zero width and "
+            "its probabilities of improvement rest on one run",
+            table.source, table.methods[m], table.tasks[t]);
       }
     }
   }
@@ -509,8 +510,9 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       8.0 * static_cast<double>(options.profile_reps) * static_cast<double>(options.profile_points);
   RequireMemory(boot_bytes, "the bootstrap (--reps " + std::to_string(options.reps) + " x (4 x " +
                                 std::to_string(nm) + " methods + " + std::to_string(pairs.size()) +
-                                " pairs) and --profile-reps " + std::to_string(options.profile_reps) +
-                                " x " + std::to_string(options.profile_points) + " points)");
+                                " pairs) and --profile-reps " +
+                                std::to_string(options.profile_reps) + " x " +
+                                std::to_string(options.profile_points) + " points)");
 
   // the main bootstrap: one resample of every method per rep
   std::vector<Resampler> rs;

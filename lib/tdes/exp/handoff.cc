@@ -29,8 +29,8 @@ std::string StopReasonName(StopReason r) {
 
 std::int64_t HandoffTracker::ppo_budget() const {
   if (!budget_.handoff.enabled) return budget_.total_env_steps;
-  return static_cast<std::int64_t>(std::floor(budget_.handoff.max_fraction *
-                                              static_cast<double>(budget_.total_env_steps)));
+  return static_cast<std::int64_t>(
+      std::floor(budget_.handoff.max_fraction * static_cast<double>(budget_.total_env_steps)));
 }
 
 void HandoffTracker::Observe(std::span<const EpisodeStat> episodes) {
@@ -59,9 +59,9 @@ void HandoffTracker::ObserveEval(double success_rate, std::int64_t env_steps, in
   eval_success_ = success_rate;
   if (!std::isfinite(success_rate)) return;
   // the clock restarts only on a clear gain; a gain within the margin still raises the bar
-  const double margin =
-      std::isnan(eval_best_) ? 0.0
-                             : budget_.handoff.plateau_margin_se * BinomialStandardError(eval_best_, episodes);
+  const double margin = std::isnan(eval_best_) ? 0.0
+                                               : budget_.handoff.plateau_margin_se *
+                                                     BinomialStandardError(eval_best_, episodes);
   if (std::isnan(eval_best_) || success_rate > eval_best_ + margin) eval_best_steps_ = env_steps;
   if (std::isnan(eval_best_) || success_rate > eval_best_) eval_best_ = success_rate;
 }
@@ -105,19 +105,22 @@ StopReason HandoffTracker::Check(std::int64_t env_steps, std::int64_t next_batch
 }
 
 nlohmann::json HandoffTracker::ToJson() const {
-  return {{"success", std::vector<std::uint8_t>(success_.begin(), success_.end())},
-          {"return", ToBinary(std::vector<double>(return_.begin(), return_.end()))},
-          {"best_return", best_return_},
-          {"has_best", has_best_},
-          {"stale", stale_},
-          {"eval_success", std::isnan(eval_success_) ? nlohmann::json(nullptr) : nlohmann::json(eval_success_)},
-          {"eval_best", std::isnan(eval_best_) ? nlohmann::json(nullptr) : nlohmann::json(eval_best_)},
-          {"eval_best_env_steps", eval_best_steps_}};
+  return {
+      {"success", std::vector<std::uint8_t>(success_.begin(), success_.end())},
+      {"return", ToBinary(std::vector<double>(return_.begin(), return_.end()))},
+      {"best_return", best_return_},
+      {"has_best", has_best_},
+      {"stale", stale_},
+      {"eval_success",
+       std::isnan(eval_success_) ? nlohmann::json(nullptr) : nlohmann::json(eval_success_)},
+      {"eval_best", std::isnan(eval_best_) ? nlohmann::json(nullptr) : nlohmann::json(eval_best_)},
+      {"eval_best_env_steps", eval_best_steps_}};
 }
 
 void HandoffTracker::FromJson(const nlohmann::json& j) {
   const auto s = j.at("success").get<std::vector<std::uint8_t>>();
-  const std::vector<double> r = FromBinary(j.at("return"), "state.handoff.return", static_cast<long>(s.size()));
+  const std::vector<double> r =
+      FromBinary(j.at("return"), "state.handoff.return", static_cast<long>(s.size()));
   success_.assign(s.begin(), s.end());
   return_.assign(r.begin(), r.end());
   best_return_ = j.at("best_return").get<double>();
@@ -125,9 +128,11 @@ void HandoffTracker::FromJson(const nlohmann::json& j) {
   stale_ = j.at("stale").get<int>();
   // absent in checkpoints written before the evaluation criterion existed
   const auto e = j.find("eval_success");
-  eval_success_ = e == j.end() || e->is_null() ? std::numeric_limits<double>::quiet_NaN() : e->get<double>();
+  eval_success_ =
+      e == j.end() || e->is_null() ? std::numeric_limits<double>::quiet_NaN() : e->get<double>();
   const auto b = j.find("eval_best");
-  eval_best_ = b == j.end() || b->is_null() ? std::numeric_limits<double>::quiet_NaN() : b->get<double>();
+  eval_best_ =
+      b == j.end() || b->is_null() ? std::numeric_limits<double>::quiet_NaN() : b->get<double>();
   eval_best_steps_ = j.value("eval_best_env_steps", std::int64_t{0});
   const std::size_t window = static_cast<std::size_t>(budget_.handoff.window);
   while (success_.size() > window) {

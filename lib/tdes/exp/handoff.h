@@ -15,10 +15,9 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "tdes/core/config.h"
 #include "tdes/rl/ppo.h"
@@ -26,14 +25,21 @@
 namespace tdes {
 
 enum class StopReason {
-  kNone, kSuccessRate, kEvalSuccess, kPlateau, kEvalPlateau, kMaxFraction, kBudget
+  kNone,
+  kSuccessRate,
+  kEvalSuccess,
+  kPlateau,
+  kEvalPlateau,
+  kMaxFraction,
+  kBudget
 };
 
 // "success_rate", "eval_success", "plateau", "eval_plateau", "max_fraction", "budget" (or "none")
 std::string StopReasonName(StopReason r);
 inline bool IsHandoff(StopReason r) {
-  return r == StopReason::kSuccessRate || r == StopReason::kEvalSuccess || r == StopReason::kPlateau ||
-         r == StopReason::kEvalPlateau || r == StopReason::kMaxFraction;
+  return r == StopReason::kSuccessRate || r == StopReason::kEvalSuccess ||
+         r == StopReason::kPlateau || r == StopReason::kEvalPlateau ||
+         r == StopReason::kMaxFraction;
 }
 
 class HandoffTracker {

@@ -128,11 +128,14 @@ TrainResult RunTraining(const TrainOptions& o) {
                      " env steps, less than one iteration (env.num_envs x ppo.steps_per_env = " +
                      std::to_string(batch) + ")");
   }
-  if (cfg.budget.handoff.enabled && cfg.budget.handoff.eval_success_rate > 0.0 && cfg.ppo.eval_every == 0) {
-    throw UsageError("budget.handoff.eval_success_rate = " + Fixed(cfg.budget.handoff.eval_success_rate, 3) +
-                     " needs the periodic evaluation it reads: set ppo.eval_every > 0");
+  if (cfg.budget.handoff.enabled && cfg.budget.handoff.eval_success_rate > 0.0 &&
+      cfg.ppo.eval_every == 0) {
+    throw UsageError(
+        "budget.handoff.eval_success_rate = " + Fixed(cfg.budget.handoff.eval_success_rate, 3) +
+        " needs the periodic evaluation it reads: set ppo.eval_every > 0");
   }
-  if (cfg.budget.handoff.enabled && cfg.budget.handoff.plateau_env_steps > 0 && cfg.ppo.eval_every == 0) {
+  if (cfg.budget.handoff.enabled && cfg.budget.handoff.plateau_env_steps > 0 &&
+      cfg.ppo.eval_every == 0) {
     throw UsageError("budget.handoff.plateau_env_steps = " +
                      std::to_string(cfg.budget.handoff.plateau_env_steps) +
                      " needs the periodic evaluation it reads: set ppo.eval_every > 0");
@@ -153,7 +156,8 @@ TrainResult RunTraining(const TrainOptions& o) {
                        "ppo.eval_every and ppo.select may change)");
     }
     // another thread count is fine: envs draw from their own streams and every reduction runs in
-    // a fixed chunk order, so results do not depend on it (test RunTraining.ThreadCountDoesNotChangeTheResult)
+    // a fixed chunk order, so results do not depend on it (test
+    // RunTraining.ThreadCountDoesNotChangeTheResult)
   }
 
   // everything the run needs is built and validated before its folder is touched
@@ -164,15 +168,18 @@ TrainResult RunTraining(const TrainOptions& o) {
   if (o.resume) {
     trainer.Restore(resume_from);
     if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
-    if (select_best) best = ValidationBest::FromJson(resume_from.state.value("select", json(nullptr)));
-    metrics_prefix = ReadMetricsPrefix(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
+    if (select_best)
+      best = ValidationBest::FromJson(resume_from.state.value("select", json(nullptr)));
+    metrics_prefix =
+        ReadMetricsPrefix(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
   }
   // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
   const TaskEntry& task = FindTask(cfg.task);
   const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
   EvalOptions eval_options = ValidationEvalOptions(cfg);
   const auto evaluate = [&] {
-    eval_options.curriculum = trainer.curriculum();  // the return of the reward a refiner would rank
+    eval_options.curriculum =
+        trainer.curriculum();  // the return of the reward a refiner would rank
     return EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
   };
 
@@ -185,9 +192,11 @@ TrainResult RunTraining(const TrainOptions& o) {
     spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
                  trainer.env_steps());
   } else {
-    spdlog::info("training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env steps",
-                 cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
-                 tracker.ppo_budget(), cfg.budget.total_env_steps);
+    spdlog::info(
+        "training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env "
+        "steps",
+        cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
+        tracker.ppo_budget(), cfg.budget.total_env_steps);
   }
   std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
   if (!metrics) throw RuntimeError("cannot open " + (o.out / "metrics.jsonl").string());
@@ -206,7 +215,8 @@ TrainResult RunTraining(const TrainOptions& o) {
     const EvalResult e = evaluate();
     spdlog::info("iteration {} policy: eval success {} return {}", trainer.iteration(),
                  Fixed(e.success_rate, 3), Fixed(e.mean_return, 3));
-    if (best.Offer(e.success_rate, e.mean_return, trainer.iteration())) save(ckpt_dir / "best.ckpt");
+    if (best.Offer(e.success_rate, e.mean_return, trainer.iteration()))
+      save(ckpt_dir / "best.ckpt");
   }
 
   const auto start = Clock::now();
@@ -243,20 +253,24 @@ TrainResult RunTraining(const TrainOptions& o) {
     }
 
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    const double rate = elapsed > 0.0 ? static_cast<double>(trainer.env_steps() - start_steps) / elapsed : 0.0;
-    const double eta = rate > 0.0 ? static_cast<double>(tracker.ppo_budget() - trainer.env_steps()) / rate : NAN;
+    const double rate =
+        elapsed > 0.0 ? static_cast<double>(trainer.env_steps() - start_steps) / elapsed : 0.0;
+    const double eta =
+        rate > 0.0 ? static_cast<double>(tracker.ppo_budget() - trainer.env_steps()) / rate : NAN;
     char msg[256];
     std::snprintf(msg, sizeof(msg),
                   "it %lld  steps %lld/%lld  %.0f steps/s  return %s  success %s (rolling %s)  "
                   "lr %.2e  std %.3f  eta %s%s",
                   static_cast<long long>(s.iteration), static_cast<long long>(s.env_steps),
-                  static_cast<long long>(tracker.ppo_budget()), rate, Fixed(s.mean_return, 3).c_str(),
-                  Fixed(s.success_rate, 2).c_str(), Fixed(tracker.rolling_success(), 2).c_str(),
-                  s.learning_rate, s.action_std, Duration(eta).c_str(), eval_note.c_str());
+                  static_cast<long long>(tracker.ppo_budget()), rate,
+                  Fixed(s.mean_return, 3).c_str(), Fixed(s.success_rate, 2).c_str(),
+                  Fixed(tracker.rolling_success(), 2).c_str(), s.learning_rate, s.action_std,
+                  Duration(eta).c_str(), eval_note.c_str());
     if (o.progress_line) {
       std::fprintf(stdout, "\r%-150s", msg);
       std::fflush(stdout);
-    } else if (std::chrono::duration<double>(Clock::now() - last_print).count() >= o.log_every_seconds ||
+    } else if (std::chrono::duration<double>(Clock::now() - last_print).count() >=
+                   o.log_every_seconds ||
                s.iteration == 1 || !eval_note.empty()) {
       spdlog::info("{}", msg);
       last_print = Clock::now();
@@ -299,9 +313,10 @@ TrainResult RunTraining(const TrainOptions& o) {
       {"seed", cfg.seed},
       {"method", "ppo"},
       {"stop_reason", StopReasonName(reason)},
-      {"handoff", {{"enabled", cfg.budget.handoff.enabled},
-                   {"fired", IsHandoff(reason)},
-                   {"criterion", IsHandoff(reason) ? json(StopReasonName(reason)) : json(nullptr)}}},
+      {"handoff",
+       {{"enabled", cfg.budget.handoff.enabled},
+        {"fired", IsHandoff(reason)},
+        {"criterion", IsHandoff(reason) ? json(StopReasonName(reason)) : json(nullptr)}}},
       {"iterations", result.iterations},
       {"ppo_env_steps", result.ppo_env_steps},
       {"ppo_budget_env_steps", tracker.ppo_budget()},
@@ -310,9 +325,10 @@ TrainResult RunTraining(const TrainOptions& o) {
       {"rolling_success", result.rolling_success},
       {"rolling_return", tracker.rolling_return()},
       {"eval_success", tracker.eval_success()},
-      {"select", {{"rule", cfg.ppo.select},
-                  {"iteration", selected ? json(best.at()) : json(trainer.iteration())},
-                  {"validation_success", selected ? json(best.success()) : json(nullptr)}}},
+      {"select",
+       {{"rule", cfg.ppo.select},
+        {"iteration", selected ? json(best.at()) : json(trainer.iteration())},
+        {"validation_success", selected ? json(best.success()) : json(nullptr)}}},
       {"window_episodes", tracker.window_fill()},
       {"wall_seconds", wall},
       {"checkpoint", fs::relative(result.checkpoint, o.out).string()},

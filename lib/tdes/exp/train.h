@@ -29,8 +29,8 @@ struct TrainOptions {
   bool force = false;
   // polled after every iteration; true: checkpoint and return interrupted
   std::function<bool()> stop_requested;
-  bool progress_line = false;          // live \r line (a terminal) instead of periodic log lines
-  double log_every_seconds = 10.0;     // plain progress lines
+  bool progress_line = false;       // live \r line (a terminal) instead of periodic log lines
+  double log_every_seconds = 10.0;  // plain progress lines
 };
 
 struct TrainResult {

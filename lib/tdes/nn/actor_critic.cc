@@ -5,8 +5,7 @@ namespace tdes {
 ActorCritic::ActorCritic(int obs_dim, int action_dim, const std::vector<int>& actor_hidden,
                          Activation actor_act, const std::vector<int>& critic_hidden,
                          Activation critic_act, const std::vector<double>& init_std,
-                         bool normalize_observations,
-                         double obs_clip)
+                         bool normalize_observations, double obs_clip)
     : policy_(obs_dim, action_dim, actor_hidden, actor_act, init_std, normalize_observations,
               obs_clip) {
   std::vector<int> sizes = {obs_dim};

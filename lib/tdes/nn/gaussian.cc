@@ -9,7 +9,8 @@ void GaussianLogProb(const RowMatrix& mean, const Vector& log_std, const RowMatr
                      Vector& out) {
   const Eigen::Index n = mean.rows(), k = mean.cols();
   const Eigen::ArrayXd inv_var = (-2.0 * log_std.array()).exp();
-  const double norm = -log_std.sum() - 0.5 * static_cast<double>(k) * std::log(2.0 * std::numbers::pi);
+  const double norm =
+      -log_std.sum() - 0.5 * static_cast<double>(k) * std::log(2.0 * std::numbers::pi);
   out.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     double q = 0.0;

@@ -141,7 +141,8 @@ void ForwardInChunks(const Mlp& net, const RowMatrix& in, RowMatrix& out, Chunke
     b.ws.resize(chunks);
   }
   out.resize(n, net.out_dim());
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (threads > 1 && chunks > 1)
+#pragma omp parallel for schedule(static) \
+    num_threads(std::max(1, threads)) if (threads > 1 && chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     const Eigen::Index r0 = static_cast<Eigen::Index>(c) * kForwardChunkRows;
     const Eigen::Index rows = std::min<Eigen::Index>(kForwardChunkRows, n - r0);

@@ -50,8 +50,6 @@ void ObsNormalizer::SetState(const Vector& mean, const Vector& var, double count
   RefreshScale();
 }
 
-void ObsNormalizer::RefreshScale() {
-  inv_scale_ = (var_.array().sqrt() + kEps).inverse().matrix();
-}
+void ObsNormalizer::RefreshScale() { inv_scale_ = (var_.array().sqrt() + kEps).inverse().matrix(); }
 
 }  // namespace tdes

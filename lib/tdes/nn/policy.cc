@@ -18,7 +18,8 @@ Policy::Policy(int obs_dim, int action_dim, const std::vector<int>& hidden, Acti
                      " values (the action dimension), got " + std::to_string(init_std.size()));
   }
   log_std_.resize(action_dim);
-  for (int j = 0; j < action_dim; ++j) log_std_[j] = std::log(init_std[init_std.size() == 1 ? 0 : j]);
+  for (int j = 0; j < action_dim; ++j)
+    log_std_[j] = std::log(init_std[init_std.size() == 1 ? 0 : j]);
 }
 
 void Policy::Act(const RowMatrix& raw_obs, RowMatrix& actions, PolicyBuffers& ws) const {

@@ -19,7 +19,8 @@ ActionNoise::ActionNoise(int num_envs, int action_dim, const std::vector<double>
   }
   for (int j = 0; j < action_dim; ++j) {
     if (!(rho_[j] >= 0.0 && rho_[j] <= 1.0)) {
-      throw UsageError("ppo.noise_correlation: expected values in [0, 1], got " + std::to_string(rho_[j]));
+      throw UsageError("ppo.noise_correlation: expected values in [0, 1], got " +
+                       std::to_string(rho_[j]));
     }
   }
   innovation_ = (1.0 - rho_.square()).sqrt();

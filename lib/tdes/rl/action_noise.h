@@ -1,13 +1,15 @@
-// The exploration noise of PPO's sampled actions, a = mean + std * e, optionally correlated in time.
+// The exploration noise of PPO's sampled actions, a = mean + std * e, optionally correlated in
+// time.
 //
 // Per env and action dimension j, e follows an AR(1) process
 //   e_t = rho_j e_{t-1} + sqrt(1 - rho_j^2) xi_t,   xi_t ~ N(0, 1),
 // restarted from a fresh N(0, 1) draw at each episode's first step. Its marginal is N(0, 1) at
-// every step, so each action still has the policy's density: PPO's log-probs, ratios and entropy are
-// unchanged; what changes is that the noise persists for about 1 / (1 - rho) control steps. It is
-// meant for a binary gripper whose fingers take several steps to close, while independent noise
+// every step, so each action still has the policy's density: PPO's log-probs, ratios and entropy
+// are unchanged; what changes is that the noise persists for about 1 / (1 - rho) control steps. It
+// is meant for a binary gripper whose fingers take several steps to close, while independent noise
 // around a mean near 0 flips the command every other step; no config uses it (on Lift-Cube it did
-// not find the grasp: docs/experiments/lift-exploration.md). rho_j = 0 is PPO's independent noise, the same draws bit for bit.
+// not find the grasp: docs/experiments/lift-exploration.md). rho_j = 0 is PPO's independent noise,
+// the same draws bit for bit.
 #pragma once
 
 #include <vector>

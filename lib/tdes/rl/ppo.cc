@@ -24,7 +24,8 @@ double Since(Clock::time_point t0) {
 
 bool SameSnapshot(const Rng::Snapshot& a, const Rng::Snapshot& b) {
   return a.s == b.s && a.has_spare == b.has_spare &&
-         (!a.has_spare || std::bit_cast<std::uint64_t>(a.spare) == std::bit_cast<std::uint64_t>(b.spare));
+         (!a.has_spare ||
+          std::bit_cast<std::uint64_t>(a.spare) == std::bit_cast<std::uint64_t>(b.spare));
 }
 
 constexpr double kMinLearningRate = 1e-5;
@@ -53,9 +54,10 @@ PpoTrainer::PpoTrainer(const Config& config, int threads, std::int64_t schedule_
   obs_dim_ = envs_->obs_dim();
   action_dim_ = envs_->action_dim();
   noise_ = ActionNoise(num_envs_, action_dim_, ppo_.noise_correlation);
-  net_ = ActorCritic(obs_dim_, action_dim_, ppo_.actor.hidden, ParseActivation(ppo_.actor.activation),
-                     ppo_.critic.hidden, ParseActivation(ppo_.critic.activation), ppo_.init_std,
-                     ppo_.normalize_observations, ppo_.obs_clip);
+  net_ =
+      ActorCritic(obs_dim_, action_dim_, ppo_.actor.hidden, ParseActivation(ppo_.actor.activation),
+                  ppo_.critic.hidden, ParseActivation(ppo_.critic.activation), ppo_.init_std,
+                  ppo_.normalize_observations, ppo_.obs_clip);
   net_.Init(config.seed);
   adam_ = Adam(net_.num_trainable());
 
@@ -73,7 +75,8 @@ PpoTrainer::PpoTrainer(const Config& config, int threads, std::int64_t schedule_
   ep_length_.assign(num_envs_, 0);
   ep_success_any_.assign(num_envs_, 0);
   log_count_.assign(num_envs_, 0);
-  action_log_ = RowMatrix::Zero(num_envs_, static_cast<Eigen::Index>(envs_->spec().episode_steps) * action_dim_);
+  action_log_ = RowMatrix::Zero(
+      num_envs_, static_cast<Eigen::Index>(envs_->spec().episode_steps) * action_dim_);
   pre_step_rng_.resize(num_envs_);
   episode_rng_.resize(num_envs_);
 
@@ -92,7 +95,8 @@ void PpoTrainer::Values(const RowMatrix& normalized_obs, Vector& out) {
 PpoIterationStats PpoTrainer::Iterate() {
   PpoIterationStats stats;
   if (ppo_.schedule == "linear" && schedule_env_steps_ > 0) {
-    const double progress = static_cast<double>(env_steps_) / static_cast<double>(schedule_env_steps_);
+    const double progress =
+        static_cast<double>(env_steps_) / static_cast<double>(schedule_env_steps_);
     lr_ = ppo_.learning_rate * std::max(0.0, 1.0 - progress);
   }
   Collect(stats);
@@ -126,7 +130,8 @@ void PpoTrainer::Collect(PpoIterationStats& stats) {
     auto t0 = Clock::now();
     ForwardInChunks(policy.actor(), obs_norm_, mean_, forward_ws_, envs_->threads());
     const RowMatrix& mean = mean_;
-    const RowMatrix& noise = noise_.Next(action_rng_, log_count_);  // log_count_[i] = step in episode
+    const RowMatrix& noise =
+        noise_.Next(action_rng_, log_count_);  // log_count_[i] = step in episode
     actions_ = mean;
     for (int i = 0; i < num_envs_; ++i) {
       for (int j = 0; j < action_dim_; ++j) actions_(i, j) += std_dev[j] * noise(i, j);
@@ -179,16 +184,16 @@ void PpoTrainer::Collect(PpoIterationStats& stats) {
       ep_length_[i] += 1;
       ep_success_any_[i] = ep_success_any_[i] || success[i];
       if (term[i] || trunc[i]) {
-        episodes_.push_back({ep_return_[i], ep_length_[i], success[i] != 0, ep_success_any_[i] != 0,
-                             term[i] != 0});
+        episodes_.push_back(
+            {ep_return_[i], ep_length_[i], success[i] != 0, ep_success_any_[i] != 0, term[i] != 0});
         ep_return_[i] = 0.0;
         ep_length_[i] = 0;
         ep_success_any_[i] = 0;
         episode_rng_[i] = pre_step_rng_[i];
         log_count_[i] = 0;
       } else {
-        action_log_.row(i).segment(static_cast<Eigen::Index>(log_count_[i]) * action_dim_, action_dim_) =
-            actions_.row(i);
+        action_log_.row(i).segment(static_cast<Eigen::Index>(log_count_[i]) * action_dim_,
+                                   action_dim_) = actions_.row(i);
         ++log_count_[i];
       }
     }
@@ -356,7 +361,8 @@ void PpoTrainer::WriteCheckpoint(Checkpoint& c) const {
       {"ep_success_any", success_any},
   };
   // the AR(1) exploration noise carries over between steps, iterations and a resume
-  if (noise_.correlated()) c.state["ppo"]["action_noise"] = ToBinary(noise_.last().data(), noise_.last().size());
+  if (noise_.correlated())
+    c.state["ppo"]["action_noise"] = ToBinary(noise_.last().data(), noise_.last().size());
 }
 
 void PpoTrainer::Restore(const Checkpoint& c) {
@@ -372,8 +378,10 @@ void PpoTrainer::Restore(const Checkpoint& c) {
       c.critic.activation != ActivationName(net_.critic().activation())) {
     mismatch("critic shape or activation differs from ppo.critic");
   }
-  if (c.normalizer.enabled != ppo_.normalize_observations) mismatch("ppo.normalize_observations differs");
-  if (c.optimizer.kind != "adam" || static_cast<int>(c.optimizer.m.size()) != net_.num_trainable()) {
+  if (c.normalizer.enabled != ppo_.normalize_observations)
+    mismatch("ppo.normalize_observations differs");
+  if (c.optimizer.kind != "adam" ||
+      static_cast<int>(c.optimizer.m.size()) != net_.num_trainable()) {
     mismatch("no PPO Adam state of the right size");
   }
   if (!c.state.contains("ppo")) mismatch("no PPO resume state (not a tdes-train checkpoint)");
@@ -387,7 +395,8 @@ void PpoTrainer::Restore(const Checkpoint& c) {
   net_.policy() = restored;
   net_.critic().params() = Eigen::Map<const Vector>(c.critic.params.data(), c.critic.params.size());
   adam_.SetState(Eigen::Map<const Vector>(c.optimizer.m.data(), c.optimizer.m.size()),
-                 Eigen::Map<const Vector>(c.optimizer.v.data(), c.optimizer.v.size()), c.optimizer.steps);
+                 Eigen::Map<const Vector>(c.optimizer.v.data(), c.optimizer.v.size()),
+                 c.optimizer.steps);
   lr_ = c.schedule.learning_rate;
   iteration_ = c.schedule.iteration;
   env_steps_ = c.env_steps.ppo;
@@ -395,15 +404,19 @@ void PpoTrainer::Restore(const Checkpoint& c) {
   shuffle_rng_.Restore(c.rngs.at("ppo_shuffle"));
 
   try {
-    const std::vector<double> raw = FromBinary(s.at("obs_raw"), "state.ppo.obs_raw", static_cast<long>(num_envs_) * obs_dim_);
-    const std::vector<double> norm = FromBinary(s.at("obs_norm"), "state.ppo.obs_norm", static_cast<long>(num_envs_) * obs_dim_);
+    const std::vector<double> raw =
+        FromBinary(s.at("obs_raw"), "state.ppo.obs_raw", static_cast<long>(num_envs_) * obs_dim_);
+    const std::vector<double> norm =
+        FromBinary(s.at("obs_norm"), "state.ppo.obs_norm", static_cast<long>(num_envs_) * obs_dim_);
     const std::vector<double> ret = FromBinary(s.at("ep_return"), "state.ppo.ep_return", num_envs_);
     const std::vector<double> actions = FromBinary(s.at("actions"), "state.ppo.actions");
     log_count_ = s.at("log_count").get<std::vector<int>>();
     ep_length_ = s.at("ep_length").get<std::vector<int>>();
     const auto success_any = s.at("ep_success_any").get<std::vector<std::uint8_t>>();
-    if (static_cast<int>(log_count_.size()) != num_envs_ || static_cast<int>(ep_length_.size()) != num_envs_ ||
-        static_cast<int>(success_any.size()) != num_envs_ || s.at("episode_rng").size() != static_cast<std::size_t>(num_envs_) ||
+    if (static_cast<int>(log_count_.size()) != num_envs_ ||
+        static_cast<int>(ep_length_.size()) != num_envs_ ||
+        static_cast<int>(success_any.size()) != num_envs_ ||
+        s.at("episode_rng").size() != static_cast<std::size_t>(num_envs_) ||
         s.at("env_rng").size() != static_cast<std::size_t>(num_envs_)) {
       mismatch("per-env resume state has the wrong length");
     }
@@ -413,7 +426,8 @@ void PpoTrainer::Restore(const Checkpoint& c) {
     for (int i = 0; i < num_envs_; ++i) {
       episode_rng_[i] = RngSnapshotFromJson(s["episode_rng"][i], "state.ppo.episode_rng");
       env_rng[i] = RngSnapshotFromJson(s["env_rng"][i], "state.ppo.env_rng");
-      if (log_count_[i] < 0 || log_count_[i] >= max_log) mismatch("an env's action log is out of range");
+      if (log_count_[i] < 0 || log_count_[i] >= max_log)
+        mismatch("an env's action log is out of range");
       total += static_cast<std::size_t>(log_count_[i]) * action_dim_;
     }
     if (total != actions.size()) mismatch("the env action logs have the wrong total length");
@@ -422,9 +436,10 @@ void PpoTrainer::Restore(const Checkpoint& c) {
     obs_raw_ = Eigen::Map<const RowMatrix>(raw.data(), num_envs_, obs_dim_);
     obs_norm_ = Eigen::Map<const RowMatrix>(norm.data(), num_envs_, obs_dim_);
     if (noise_.correlated()) {
-      if (!s.contains("action_noise")) mismatch("no action noise state, which ppo.noise_correlation > 0 needs");
-      const std::vector<double> noise =
-          FromBinary(s.at("action_noise"), "state.ppo.action_noise", static_cast<long>(num_envs_) * action_dim_);
+      if (!s.contains("action_noise"))
+        mismatch("no action noise state, which ppo.noise_correlation > 0 needs");
+      const std::vector<double> noise = FromBinary(s.at("action_noise"), "state.ppo.action_noise",
+                                                   static_cast<long>(num_envs_) * action_dim_);
       noise_.set_last(Eigen::Map<const RowMatrix>(noise.data(), num_envs_, action_dim_));
     }
 
@@ -449,18 +464,20 @@ void PpoTrainer::Restore(const Checkpoint& c) {
       std::vector<double> obs(obs_dim_);
       env.Observe(obs);
       for (int j = 0; j < obs_dim_; ++j) {
-        if (std::bit_cast<std::uint64_t>(obs[j]) != std::bit_cast<std::uint64_t>(obs_raw_(i, j))) ok[i] = 0;
+        if (std::bit_cast<std::uint64_t>(obs[j]) != std::bit_cast<std::uint64_t>(obs_raw_(i, j)))
+          ok[i] = 0;
       }
       if (!SameSnapshot(env.rng().Save(), env_rng[i])) ok[i] = 0;
       action_log_.row(i).head(static_cast<Eigen::Index>(log_count_[i]) * action_dim_) =
-          Eigen::Map<const Eigen::RowVectorXd>(actions.data() + offsets[i],
-                                               static_cast<Eigen::Index>(log_count_[i]) * action_dim_);
+          Eigen::Map<const Eigen::RowVectorXd>(
+              actions.data() + offsets[i], static_cast<Eigen::Index>(log_count_[i]) * action_dim_);
     }
     for (int i = 0; i < num_envs_; ++i) {
       if (!ok[i]) {
-        throw RuntimeError("resume: replaying env " + std::to_string(i) +
-                           " did not reproduce its saved state (was the task or its scene changed, or "
-                           "the binary built for another CPU or with other compiler flags?)");
+        throw RuntimeError(
+            "resume: replaying env " + std::to_string(i) +
+            " did not reproduce its saved state (was the task or its scene changed, or "
+            "the binary built for another CPU or with other compiler flags?)");
       }
     }
   } catch (const nlohmann::json::exception& e) {

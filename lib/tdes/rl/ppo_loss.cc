@@ -74,13 +74,14 @@ void ChunkLoss(const ActorCritic& net, const PpoBatch& b, const PpoLossOptions& 
 
 }  // namespace
 
-PpoLossStats PpoLossAndGradient(const ActorCritic& net, const PpoBatch& b,
-                                const PpoLossOptions& o, Vector& grad, PpoLossBuffers& ws) {
+PpoLossStats PpoLossAndGradient(const ActorCritic& net, const PpoBatch& b, const PpoLossOptions& o,
+                                Vector& grad, PpoLossBuffers& ws) {
   const Eigen::Index m = b.obs.rows();
   const double inv_m = 1.0 / static_cast<double>(m);
   const int chunks = static_cast<int>((m + kPpoChunkRows - 1) / kPpoChunkRows);
   if (static_cast<int>(ws.chunks.size()) < chunks) ws.chunks.resize(chunks);
-#pragma omp parallel for schedule(static) num_threads(std::max(1, o.threads)) if (o.threads > 1 && chunks > 1)
+#pragma omp parallel for schedule(static) \
+    num_threads(std::max(1, o.threads)) if (o.threads > 1 && chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     const Eigen::Index r0 = static_cast<Eigen::Index>(c) * kPpoChunkRows;
     ChunkLoss(net, b, o, r0, std::min<Eigen::Index>(kPpoChunkRows, m - r0), inv_m, ws.chunks[c]);

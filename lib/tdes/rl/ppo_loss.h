@@ -54,7 +54,6 @@ struct PpoLossBuffers {
 
 // Sets grad (resized to num_trainable) to dLoss/dparams, laid out as ActorCritic's flat vector.
 PpoLossStats PpoLossAndGradient(const ActorCritic& net, const PpoBatch& batch,
-                                const PpoLossOptions& options, Vector& grad,
-                                PpoLossBuffers& ws);
+                                const PpoLossOptions& options, Vector& grad, PpoLossBuffers& ws);
 
 }  // namespace tdes

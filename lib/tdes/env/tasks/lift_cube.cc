@@ -25,11 +25,10 @@
 // that suits all targets (docs/experiments/lift-target-offset.md).
 #include "tdes/env/tasks/lift_cube.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "tdes/env/joint_position_controller.h"
 #include "tdes/env/panda.h"
@@ -63,8 +62,8 @@ constexpr double kDescendStep = 0.005;
 constexpr double kCarryStep = 0.008;
 constexpr double kRotationStep = 0.06;  // rad per policy step
 constexpr double kJointStep = 0.04;     // rad per policy step (2 rad/s, under the FCI limits)
-constexpr int kMinCloseSteps = 15;  // then waits for the fingers to stop (kFingersStill)
-constexpr int kLiftRampSteps = 25;  // the carry speed ramps up over 0.5 s: a gentle lift
+constexpr int kMinCloseSteps = 15;      // then waits for the fingers to stop (kFingersStill)
+constexpr int kLiftRampSteps = 25;      // the carry speed ramps up over 0.5 s: a gentle lift
 constexpr int kMaxCloseSteps = 40;
 constexpr double kFingersStill = 0.005;  // m/s
 // gripper pointing down with its fingers closing along world y: a half turn about world x
@@ -83,11 +82,9 @@ class LiftCube final : public MjEnv {
         // to reach the cube, which PPO's per-step noise almost never gave: 3 seeds of 5 never
         // grasped at that speed (docs/experiments/gripper-speed.md)
         control_(ids_, kActionScale, /*has_gripper=*/true),
-        cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT,
-                                                        "cube_joint")]),
+        cube_qpos_(this->model()->jnt_qposadr[RequireId(this->model(), mjOBJ_JOINT, "cube_joint")]),
         cube_body_(RequireId(this->model(), mjOBJ_BODY, "cube")),
-        target_mocap_(
-            this->model()->body_mocapid[RequireId(this->model(), mjOBJ_BODY, "target")]),
+        target_mocap_(this->model()->body_mocapid[RequireId(this->model(), mjOBJ_BODY, "target")]),
         jacp_(3 * this->model()->nv),
         jacr_(3 * this->model()->nv) {
     control_.LimitJointVelocity(this->model());
@@ -199,7 +196,8 @@ class LiftCube final : public MjEnv {
     const double r = 1.0 * (1.0 - std::tanh(reach / 0.1)) + 15.0 * lifted +
                      16.0 * lifted * (1.0 - std::tanh(goal / 0.3)) +
                      5.0 * lifted * (1.0 - std::tanh(goal / 0.05)) -
-                     penalty * ActionRateL2(action(), prev_action()) - penalty * JointVelL2(ids_, d);
+                     penalty * ActionRateL2(action(), prev_action()) -
+                     penalty * JointVelL2(ids_, d);
     return r * spec().control_dt();
   }
 
@@ -228,8 +226,9 @@ class LiftCube final : public MjEnv {
     // the action_rate term's sum: a mean policy that chatters shows it where training noise hid it
     out.push_back({"action_rate", ActionRateL2(action(), prev_action())});
     // its gripper part: the raw gripper output can swing on one side of 0 with no physical effect
-    out.push_back({"gripper_action_rate", ActionRateL2(action().subspan(PandaIds::kArmJoints, 1),
-                                                       prev_action().subspan(PandaIds::kArmJoints, 1))});
+    out.push_back(
+        {"gripper_action_rate", ActionRateL2(action().subspan(PandaIds::kArmJoints, 1),
+                                             prev_action().subspan(PandaIds::kArmJoints, 1))});
   }
 
  private:
@@ -303,8 +302,8 @@ class LiftCube final : public MjEnv {
     const Eigen::Matrix<double, 7, 1> dq = jac.transpose() * jjt.ldlt().solve(err);
     for (int j = 0; j < 7; ++j) {
       const double* range = m->actuator_ctrlrange + 2 * ids_.arm_actuator[j];
-      q_cmd_[j] = std::clamp(q_cmd_[j] + std::clamp(dq[j], -kJointStep, kJointStep), range[0],
-                             range[1]);
+      q_cmd_[j] =
+          std::clamp(q_cmd_[j] + std::clamp(dq[j], -kJointStep, kJointStep), range[0], range[1]);
     }
     control_.ActionForJoints(home_qpos(), q_cmd_, action);
   }
@@ -335,8 +334,11 @@ TaskSpec LiftCubeSpec() {
   s.physics_dt = 0.01;
   s.decimation = 2;
   s.episode_steps = 250;
-  s.observation_terms = {{"joint_pos_rel", 9},   {"joint_vel", 9},   {"object_position", 3},
-                         {"target_object_pose", 7}, {"last_action", 8}};
+  s.observation_terms = {{"joint_pos_rel", 9},
+                         {"joint_vel", 9},
+                         {"object_position", 3},
+                         {"target_object_pose", 7},
+                         {"last_action", 8}};
   s.action_terms = {{"arm_joint_position", 7}, {"gripper_binary", 1}};
   s.curriculum = "action_rate and joint_vel weights -1e-4 -> -0.1 (Isaac Lab's)";
   return s;

@@ -24,11 +24,10 @@
 // episode.
 #include "tdes/env/tasks/open_drawer.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "tdes/env/joint_position_controller.h"
 #include "tdes/env/panda.h"
@@ -153,8 +152,8 @@ class OpenDrawer final : public MjEnv {
         // the handle is, so the hand leads the drawer by the servo lag only
         close = true;
         ++phase_steps_;
-        const double travel = std::min(kPullSpeed * spec().control_dt() * phase_steps_,
-                                       kPullGoal - pull_start_);
+        const double travel =
+            std::min(kPullSpeed * spec().control_dt() * phase_steps_, kPullGoal - pull_start_);
         target = Vec3(grasp_point_) + travel * x_h;
         if (dist > kLostGrasp) phase_ = Phase::kApproach;
         break;
@@ -202,8 +201,8 @@ class OpenDrawer final : public MjEnv {
     const double rf_z = d->site_xpos[3 * ids_.right_tip_site + 2];
     const double approach_gripper =
         graspable * ((0.04 - std::abs(lf_z - handle[2])) + (0.04 - std::abs(rf_z - handle[2])));
-    const double fingers_closed = (kFingerOpen - d->qpos[ids_.qpos[7]]) +
-                                  (kFingerOpen - d->qpos[ids_.qpos[8]]);
+    const double fingers_closed =
+        (kFingerOpen - d->qpos[ids_.qpos[7]]) + (kFingerOpen - d->qpos[ids_.qpos[8]]);
     const double grasp = dist <= 0.03 ? fingers_closed : 0.0;
     const double open_bonus = (graspable + 1.0) * q;
     const double multi_stage =
@@ -229,9 +228,7 @@ class OpenDrawer final : public MjEnv {
  private:
   enum class Phase { kApproach, kInsert, kClose, kPull };
 
-  double DrawerOpening() const {
-    return data()->qpos[drawer_qpos_] - home_qpos()[drawer_qpos_];
-  }
+  double DrawerOpening() const { return data()->qpos[drawer_qpos_] - home_qpos()[drawer_qpos_]; }
 
   bool Graspable() const {
     const mjData* d = data();
@@ -260,8 +257,8 @@ class OpenDrawer final : public MjEnv {
     const Eigen::Matrix<double, 6, 6> jjt =
         jac * jac.transpose() + kDamping * Eigen::Matrix<double, 6, 6>::Identity();
     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(jjt);
-    const Eigen::Matrix<double, 7, 6> pinv = jac.transpose() * solver.solve(
-        Eigen::Matrix<double, 6, 6>::Identity());
+    const Eigen::Matrix<double, 7, 6> pinv =
+        jac.transpose() * solver.solve(Eigen::Matrix<double, 6, 6>::Identity());
     Eigen::Matrix<double, 7, 1> posture;
     for (int j = 0; j < 7; ++j) {
       posture[j] = kPostureGain * (home_qpos()[ids_.qpos[j]] - d->qpos[ids_.qpos[j]]);
@@ -299,9 +296,8 @@ TaskSpec OpenDrawerSpec() {
   s.physics_dt = 1.0 / 120.0;
   s.decimation = 2;
   s.episode_steps = 480;
-  s.observation_terms = {{"joint_pos_rel", 9},     {"joint_vel", 9},
-                         {"drawer_position", 1},   {"drawer_velocity", 1},
-                         {"handle_minus_tcp", 3},  {"last_action", 8}};
+  s.observation_terms = {{"joint_pos_rel", 9},   {"joint_vel", 9},        {"drawer_position", 1},
+                         {"drawer_velocity", 1}, {"handle_minus_tcp", 3}, {"last_action", 8}};
   s.action_terms = {{"arm_joint_position", 7}, {"gripper_binary", 1}};
   return s;
 }

@@ -14,11 +14,10 @@
 // Success: TCP within 2 cm of the target at the final step.
 #include "tdes/env/tasks/reach.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "tdes/env/joint_position_controller.h"
 #include "tdes/env/panda.h"
@@ -100,9 +99,7 @@ class Reach final : public MjEnv {
   }
 
  private:
-  double TcpDistance() const {
-    return mju_dist3(data()->site_xpos + 3 * ids_.tcp_site, target_);
-  }
+  double TcpDistance() const { return mju_dist3(data()->site_xpos + 3 * ids_.tcp_site, target_); }
 
   PandaIds ids_;
   JointPositionController control_;
@@ -124,8 +121,8 @@ TaskSpec ReachSpec() {
   s.physics_dt = 0.01;
   s.decimation = 2;
   s.episode_steps = 250;
-  s.observation_terms = {{"joint_pos_rel", 9}, {"joint_vel", 9}, {"target_position", 3},
-                         {"last_action", 7}};
+  s.observation_terms = {
+      {"joint_pos_rel", 9}, {"joint_vel", 9}, {"target_position", 3}, {"last_action", 7}};
   s.action_terms = {{"arm_joint_position", 7}};
   return s;
 }
