@@ -12,8 +12,10 @@ if [[ ${1:-} == --sanitize ]]; then
   export TDES_SANITIZE=1
   build=$root/build-asan
   cmake_args+=(-DTDES_BUILD_BENCHMARKS=OFF)  # timings under ASan mean nothing
-  # leaks from MuJoCo's global allocations at exit are not ours; every other report fails the run
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
+  # leaks from MuJoCo's global allocations at exit are not ours; every other report fails the run;
+  # an allocation beyond a memory limit returns null as it does without ASan, so the tests of the
+  # out-of-memory paths run here too
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:allocator_may_return_null=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 fi
 "$root/scripts/install-deps.sh"
