@@ -171,14 +171,15 @@ def report(a, seeds, build, out, threads):
     lines += [f"Test success (mean actions, {n} episodes of seed {a.eval_seed}) and the change from "
               "the handoff policy; per seed +- 1.96 x the SE of the difference of two independent "
               "binomial rates.", "", header, "|---" * (len(seeds) + 4) + "|"]
-    handoff = {}
+    handoff, handoff_any = {}, {}
     for s in seeds:
         path = Path(a.pretrain) / a.task / f"seed{s}" / "pretrain" / "handoff-eval.json"
         if not path.exists():
             print(f"refine_experiment: {path} is missing: run the variants once without --report-only",
                   file=sys.stderr)
             sys.exit(2)
-        handoff[s] = json.load(open(path))["success_rate"]
+        ev = json.load(open(path))
+        handoff[s], handoff_any[s] = ev["success_rate"], ev["success_any_rate"]
     lines.append("| handoff | | " + " | ".join(f"{handoff[s]:.3f}" for s in seeds) + " | | |")
     for v in a.variants:
         method = VARIANTS[v][0]
@@ -211,6 +212,19 @@ def report(a, seeds, build, out, threads):
             else:
                 summary = "-"
             lines.append(f"| {v} | {rule} | " + " | ".join(cells) + f" | {summary} | {below} of {len(changes)} |")
+    # any-step success of the same episodes: what final-step success loses by the end
+    lines += ["", "Any-step success (the task's test at any step of the same episodes).", "",
+              "| variant (any step) | rule | " + " | ".join(f"seed {s}" for s in seeds) + " | mean |",
+              "|---" * (len(seeds) + 3) + "|",
+              "| handoff | | " + " | ".join(f"{handoff_any[s]:.3f}" for s in seeds) +
+              f" | {sum(handoff_any.values()) / len(seeds):.3f} |"]
+    for v in a.variants:
+        for rule in ("best_validation", "last"):
+            got = {r["seed"]: r["success_any_rate"] for r in rows if r["variant"] == v and r["rule"] == rule}
+            if got:
+                cells = [f"{got[s]:.3f}" if s in got else "-" for s in seeds]
+                lines.append(f"| {v} | {rule} | " + " | ".join(cells) +
+                             f" | {sum(got.values()) / len(got):.3f} |")
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "results.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()) if rows else ["task"])
