@@ -3,7 +3,7 @@
 every arm scored against its own handoff policy on the same test episodes.
 
   scripts/refine_experiment.py --task open_drawer --seeds 100-102 --pretrain runs/pre \\
-      --out runs/exp --variants base,fit-success,lr-x4 [-j 2] [--build DIR] [--eval-episodes 200]
+      --out runs/exp --variants base,fit-success,lr-x4 [-j 2] [--threads N] [--build DIR] [--eval-episodes 200]
   scripts/refine_experiment.py ... --report-only
 
 --pretrain holds one tdes-train run per seed, PRETRAIN/<task>/seed<N>/pretrain (a handoff fired).
@@ -109,6 +109,7 @@ def main():
     p.add_argument("--set", action="append", default=[], metavar="K=V",
                    help="override in every run of every variant (e.g. eval.episodes=100)")
     p.add_argument("-j", "--jobs", type=int, default=1)
+    p.add_argument("--threads", type=int, default=0, help="OpenMP threads per run (default: cores / jobs)")
     p.add_argument("--build", default=str(ROOT / "build"))
     p.add_argument("--configs", default=str(ROOT / "configs"))
     p.add_argument("--eval-episodes", type=int, default=200)
@@ -128,7 +129,7 @@ def main():
             print(f"refine_experiment: no finished pretraining run {pretrain / a.task / f'seed{s}' / 'pretrain'}",
                   file=sys.stderr)
             sys.exit(2)
-    threads = max(1, (os.cpu_count() or 1) // a.jobs)
+    threads = a.threads if a.threads > 0 else max(1, (os.cpu_count() or 1) // a.jobs)
     if not a.report_only:
         for v in a.variants:
             method, overrides, _ = VARIANTS[v]
@@ -140,7 +141,8 @@ def main():
                     link.symlink_to((pretrain / a.task / f"seed{s}" / "pretrain").resolve())
             sets = (COMMON if method != "ppo" else []) + a.set + resolve(overrides, config_file)
             cmd = [str(ROOT / "scripts" / "sweep"), "--tasks", a.task, "--seeds", a.seeds,
-                   "--methods", method, "--out", str(folder), "-j", str(a.jobs), "--build", str(build),
+                   "--methods", method, "--out", str(folder), "-j", str(a.jobs), "--threads", str(threads),
+                   "--build", str(build),
                    "--configs", a.configs, "--eval-seed", str(a.eval_seed),
                    "--eval-episodes", str(a.eval_episodes)]
             for kv in sets:
