@@ -11,9 +11,9 @@ Each variant runs scripts/sweep in OUT/<variant> over those checkpoints (linked,
 with the variant's --set overrides on top of the task's config and of the common settings below;
 then the report evaluates both selection rules of each ES run (final.ckpt = the best center on
 validation episodes, latest.ckpt = the last center) on the sweep's test episodes and prints, per
-variant and seed, the change from the handoff policy with its 95% interval (two independent
-binomial standard errors), and per variant the mean change over seeds with a 95% bootstrap
-interval over seeds. OUT/report.md holds the tables, OUT/results.csv one row per run and rule.
+variant and seed, the change from the handoff policy with its 95% interval (paired over the
+same test episodes: tdes-eval's per-episode outcomes), and per variant the mean change over seeds
+with a 95% bootstrap interval over seeds. OUT/report.md holds the tables, OUT/results.csv one row per run and rule.
 
 Variants (the hypotheses of docs/experiments/refinement-*.md; the named ES method unless noted):
 """
@@ -78,9 +78,11 @@ def resolve(overrides, config_file):
 
 
 def evaluate(build, checkpoint, out_json, seed, episodes, threads):
+    # an evaluation without per-episode outcomes (older binaries) is redone: the paired intervals
+    # need them
     if out_json.exists():
         ev = json.load(open(out_json))
-        if ev["seed"] == seed and ev["episodes"] == episodes:
+        if ev["seed"] == seed and ev["episodes"] == episodes and "per_episode" in ev:
             return ev
     subprocess.check_call([str(build / "tdes-eval"), "--log-level", "warn", "policy", "--checkpoint",
                            str(checkpoint), "--seed", str(seed), "--episodes", str(episodes),
@@ -90,6 +92,16 @@ def evaluate(build, checkpoint, out_json, seed, episodes, threads):
 
 def se(p, n):
     return (max(p * (1 - p), 0.0) / n) ** 0.5
+
+
+def paired_half_width(arm, handoff):
+    """1.96 x the SE of the mean per-episode success difference: both policies ran the same test
+    episodes (episode k starts from the same state), so the difference is paired episode by episode."""
+    d = [x - y for x, y in zip(arm["per_episode"]["success"], handoff["per_episode"]["success"])]
+    n = len(d)
+    mean = sum(d) / n
+    var = sum((x - mean) ** 2 for x in d) / (n - 1) if n > 1 else 0.0
+    return 1.96 * (var / n) ** 0.5
 
 
 def bootstrap_mean_ci(values, reps=20000, seed=0):
@@ -171,17 +183,16 @@ def report(a, seeds, build, out, threads):
     header = ("| variant | rule | " + " | ".join(f"seed {s}" for s in seeds) +
               " | mean change (95% CI over seeds) | below handoff by > 2 SE |")
     lines += [f"Test success (mean actions, {n} episodes of seed {a.eval_seed}) and the change from "
-              "the handoff policy; per seed +- 1.96 x the SE of the difference of two independent "
-              "binomial rates.", "", header, "|---" * (len(seeds) + 4) + "|"]
-    handoff, handoff_any = {}, {}
+              "the handoff policy on the same episodes; per seed +- 1.96 x the SE of the paired "
+              "per-episode difference. Below handoff: a change under -2 binomial SEs of the handoff "
+              "rate.", "", header, "|---" * (len(seeds) + 4) + "|"]
+    handoff_ev = {}
     for s in seeds:
-        path = Path(a.pretrain) / a.task / f"seed{s}" / "pretrain" / "handoff-eval.json"
-        if not path.exists():
-            print(f"refine_experiment: {path} is missing: run the variants once without --report-only",
-                  file=sys.stderr)
-            sys.exit(2)
-        ev = json.load(open(path))
-        handoff[s], handoff_any[s] = ev["success_rate"], ev["success_any_rate"]
+        folder = Path(a.pretrain) / a.task / f"seed{s}" / "pretrain"
+        handoff_ev[s] = evaluate(build, folder / json.load(open(folder / "summary.json"))["checkpoint"],
+                                 folder / "handoff-test.json", a.eval_seed, n, threads)
+    handoff = {s: ev["success_rate"] for s, ev in handoff_ev.items()}
+    handoff_any = {s: ev["success_any_rate"] for s, ev in handoff_ev.items()}
     lines.append("| handoff | | " + " | ".join(f"{handoff[s]:.3f}" for s in seeds) + " | | |")
     for v in a.variants:
         method = VARIANTS[v][0]
@@ -198,7 +209,7 @@ def report(a, seeds, build, out, threads):
                               threads)
                 p, h = ev["success_rate"], handoff[s]
                 d = p - h
-                half = 1.96 * (se(p, n) ** 2 + se(h, n) ** 2) ** 0.5
+                half = paired_half_width(ev, handoff_ev[s])
                 changes.append(d)
                 below += d < -2 * se(h, n)
                 cells.append(f"{p:.3f} ({d:+.3f} +- {half:.3f})")

@@ -34,6 +34,9 @@ keys = ["task", "policy", "episodes", "seed", "success_rate", "success_any_rate"
         "std_return", "mean_length", "env_steps", "wall_seconds", "steps_per_second", "unstable_resets"]
 assert all(k in r for k in keys), set(keys) - set(r)
 assert r["episodes"] == 6 and r["env_steps"] == 6 * 250 and r["success_rate"] == 1.0, r
+per = r["per_episode"]
+assert per["success"] == [1] * 6 and len(per["success_any"]) == 6, per
+assert abs(sum(per["return"]) / 6 - r["mean_return"]) < 1e-12, per
 PY
 
 # --diagnose: the task's quantities in the JSON and a table on stdout

@@ -47,6 +47,16 @@ assert "learning_rate: 0.00025" in cfg, cfg
 assert json.load(open(exp / "base/reach/seed0/tdes/summary.json"))["select"]["rule"] == "best_validation"
 text = (exp / "report.md").read_text()
 assert "| handoff |" in text and "| lr-x4 | last |" in text, text
+# the per-seed interval pairs the arm and the handoff policy episode by episode (the handoff's
+# test evaluation repeats the sweep's exactly and adds the per-episode outcomes)
+test = json.load(open(tmp / "pre/reach/seed0/pretrain/handoff-test.json"))
+assert test["success_rate"] == handoff["success_rate"] and len(test["per_episode"]["success"]) == 20
+ev = json.load(open(exp / "ppo/reach/seed0/ppo/test-best_validation.json"))
+d = [a - b for a, b in zip(ev["per_episode"]["success"], test["per_episode"]["success"])]
+mean = sum(d) / len(d)
+half = 1.96 * (sum((x - mean) ** 2 for x in d) / (len(d) - 1) / len(d)) ** 0.5
+line = next(l for l in text.splitlines() if l.startswith("| ppo | best_validation |"))
+assert f"({mean:+.3f} +- {half:.3f})" in line, (line, mean, half)
 PY
 # an unknown variant is refused with one line and exit 2, before anything runs
 rc=0

@@ -50,5 +50,30 @@ TEST(EvaluateDiagnostics, TheFinalStepIsTheOneSuccessIsTestedOn) {
   EXPECT_GT(r.diagnostics[0].max, 0.02);  // the episodes start away from the target
 }
 
+TEST(EvaluatePerEpisode, OutcomesByIndexAddUpToTheRates) {
+  // episode k is env (k % B)'s (k / B)-th: with B = 3 the first three of six episodes are the
+  // three episodes of a 3-episode evaluation, whatever the thread count
+  const TaskEntry& task = FindTask("reach");
+  const SharedModel model = LoadTaskModel(task);
+  const EvalResult six =
+      Evaluate(task, model, ZeroPolicy(), {.episodes = 6, .seed = 5, .threads = 2, .max_envs = 3});
+  const EvalResult three =
+      Evaluate(task, model, ZeroPolicy(), {.episodes = 3, .seed = 5, .threads = 1, .max_envs = 3});
+  ASSERT_EQ(six.per_episode.size(), 6u);
+  ASSERT_EQ(three.per_episode.size(), 3u);
+  double sum = 0.0;
+  int successes = 0, successes_any = 0;
+  for (const EpisodeOutcome& o : six.per_episode) {
+    sum += o.ret;
+    successes += o.success;
+    successes_any += o.success_any;
+  }
+  EXPECT_NEAR(sum / 6, six.mean_return, 1e-12);
+  EXPECT_EQ(successes / 6.0, six.success_rate);
+  EXPECT_EQ(successes_any / 6.0, six.success_any_rate);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(six.per_episode[k].ret, three.per_episode[k].ret) << k;
+  EXPECT_NE(six.per_episode[0].ret, six.per_episode[3].ret);  // env 0's second episode differs
+}
+
 }  // namespace
 }  // namespace tdes

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 #include <vector>
 
 #include "tdes/core/error.h"
@@ -83,8 +84,9 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
   std::vector<int> quota(num_envs, 0), collected(num_envs, 0);
   for (int k = 0; k < options.episodes; ++k) ++quota[k % num_envs];
 
-  std::vector<double> returns;
+  std::vector<double> returns;  // in the order episodes end (the sums below keep that order)
   returns.reserve(options.episodes);
+  std::vector<EpisodeOutcome> outcomes(options.episodes);
   int successes = 0, successes_any = 0;
   std::int64_t steps = 0, unstable = 0;
   RowMatrix actions(num_envs, envs.action_dim());
@@ -100,6 +102,7 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
         episode.Clear(episode.sum.size());
       }
       if (collected[ep.env] >= quota[ep.env]) continue;
+      outcomes[ep.env + collected[ep.env] * num_envs] = {ep.success, ep.success_any, ep.ret};
       ++collected[ep.env];
       --remaining;
       returns.push_back(ep.ret);
@@ -131,6 +134,7 @@ EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const Batch
     r.diagnostics.push_back({total.names[k].name, total.sum[k] / total.steps, total.min[k],
                              total.max[k], total.last[k] / total.episodes});
   }
+  r.per_episode = std::move(outcomes);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.steps_per_second = r.wall_seconds > 0.0 ? steps / r.wall_seconds : 0.0;
   return r;
@@ -170,6 +174,16 @@ nlohmann::json ToJson(const EvalResult& r) {
                       {"wall_seconds", r.wall_seconds},
                       {"steps_per_second", r.steps_per_second},
                       {"unstable_resets", r.unstable_resets}};
+  // by episode index: the same index is the same start state for every policy on these episodes
+  nlohmann::json& per = j["per_episode"];
+  per["success"] = nlohmann::json::array();
+  per["success_any"] = nlohmann::json::array();
+  per["return"] = nlohmann::json::array();
+  for (const EpisodeOutcome& o : r.per_episode) {
+    per["success"].push_back(o.success ? 1 : 0);
+    per["success_any"].push_back(o.success_any ? 1 : 0);
+    per["return"].push_back(o.ret);
+  }
   if (!r.diagnostics.empty()) {
     nlohmann::json& d = j["diagnostics"];
     for (const DiagnosticSummary& s : r.diagnostics) {

@@ -68,6 +68,15 @@ struct DiagnosticSummary {
   double final_mean = 0.0;
 };
 
+// One test episode's outcome; EvalResult::per_episode holds them by episode index k, so two
+// policies evaluated on the same (task, N, seed, stream, max_envs) pair episode by episode: the
+// k-th starts from the same state for both (a paired comparison of their success).
+struct EpisodeOutcome {
+  bool success = false;
+  bool success_any = false;
+  double ret = 0.0;
+};
+
 struct EvalResult {
   std::string task;
   std::string policy;
@@ -84,6 +93,7 @@ struct EvalResult {
   double steps_per_second = 0.0;
   std::int64_t unstable_resets = 0;
   std::vector<DiagnosticSummary> diagnostics;  // with EvalOptions::diagnose, in the task's order
+  std::vector<EpisodeOutcome> per_episode;     // by episode index k = i + c B (env i's c-th)
 };
 
 EvalResult Evaluate(const TaskEntry& task, const SharedModel& model, const BatchPolicy& policy,
