@@ -124,11 +124,13 @@ int main(int argc, char** argv) {
     options.force = force;
     options.comm = comm;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;
-    options.stop_requested = [] { return tdes::StopSignal() != 0; };
+    options.stop_requested = [] { return tdes::StopSignal(); };
 
     tdes::InstallStopSignals();
     const tdes::RefineResult r = tdes::RunRefinement(options);
-    if (r.interrupted) return tdes::InterruptedExitCode();
+    // 130 for SIGINT, 143 for SIGTERM: the signal the ranks agreed on, so every rank of an MPI
+    // job exits the same way wherever the signal arrived (and mpirun reports that code)
+    if (r.interrupted) return 128 + r.stop_signal;
     if (comm == nullptr || comm->rank() == 0) {
       std::printf(
           "%s %s: %lld generations, %lld refinement env steps, center return %.4f "

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -69,7 +70,7 @@ RefineOptions OneGeneration(const Config& c, const fs::path& from, const fs::pat
   r.from = from;
   r.out = out;
   r.log_every_seconds = 1e9;
-  r.stop_requested = [] { return true; };
+  r.stop_requested = [] { return SIGTERM; };
   return r;
 }
 
@@ -77,7 +78,9 @@ TEST(RunRefinement, CheckpointHoldsTheScheduledLearningRate) {
   Config c = Tiny();
   c.es.learning_rate_schedule = "sigma";
   const fs::path es = Fresh("es_sigma_rate");
-  ASSERT_TRUE(RunRefinement(OneGeneration(c, Pretrain("pre_sigma_rate"), es)).interrupted);
+  const RefineResult r = RunRefinement(OneGeneration(c, Pretrain("pre_sigma_rate"), es));
+  ASSERT_TRUE(r.interrupted);
+  EXPECT_EQ(r.stop_signal, SIGTERM);  // the app's exit code is 128 + this
   const Checkpoint ck = LoadCheckpoint(es / "checkpoints/latest.ckpt");
   // one generation decayed sigma, and the rate the resumed run would step with follows it
   EXPECT_DOUBLE_EQ(ck.schedule.sigma, c.es.sigma * c.es.sigma_decay);

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -11,6 +12,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "tdes/core/error.h"
 #include "tdes/core/resources.h"
@@ -74,6 +77,15 @@ CenterEval EvaluateCenter(const TaskEntry& task, const SharedModel& model, Polic
   options.curriculum = curriculum;
   const EvalResult r = EvaluateMeanActions(task, model, policy, options);
   return {r.mean_return, r.success_rate, r.env_steps};
+}
+
+// The largest of the ranks' stop requests, the same on every rank.
+int AgreedStopSignal(Communicator& comm, int local) {
+  const std::vector<int> counts(static_cast<std::size_t>(comm.size()), 1);
+  std::vector<double> all(counts.size());
+  const double mine = local;
+  comm.AllGather(std::span<const double>(&mine, 1), counts, all);
+  return static_cast<int>(*std::max_element(all.begin(), all.end()));
 }
 
 }  // namespace
@@ -350,14 +362,17 @@ RefineResult RunRefinement(const RefineOptions& o) {
       const int every = cfg.es.checkpoint_every;
       if (evaluate || (every > 0 && (g.generation + 1) % every == 0)) save(latest);
     }
-    const bool stop = comm->Broadcast(root && o.stop_requested && o.stop_requested() ? 1 : 0) != 0;
-    if (stop) {
+    const int stop_signal = AgreedStopSignal(*comm, o.stop_requested ? o.stop_requested() : 0);
+    if (stop_signal != 0) {
       if (root) {
         save(latest);
         if (o.progress_line) std::fprintf(stdout, "\n");
         spdlog::warn("interrupted after generation {}: wrote {}", g.generation, latest.string());
       }
+      // no rank exits (and so makes mpirun end the others) before the checkpoint is written
+      comm->Barrier();
       result.interrupted = true;
+      result.stop_signal = stop_signal;
       result.generations = refiner.generation();
       result.es_env_steps = refiner.env_steps();
       result.checkpoint = latest;

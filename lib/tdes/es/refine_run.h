@@ -20,7 +20,10 @@
 // reported and never counted.
 //
 // MPI: with a Communicator of P ranks, the pairs are split over ranks, rank 0 evaluates the
-// center and writes every file, the stop decision is broadcast from rank 0.
+// center and writes every file. Every rank polls its own stop request after each generation and
+// the ranks agree on the largest (a signal that reaches any one rank stops them all after the
+// same generation, with the same RefineResult::stop_signal); rank 0 writes the checkpoint before
+// any rank returns.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +45,9 @@ struct RefineOptions {
   std::filesystem::path out;
   bool resume = false;
   bool force = false;
-  std::function<bool()> stop_requested;  // polled after every generation (rank 0)
+  // polled after every generation on every rank: nonzero (the number of the signal that asked
+  // for the stop) stops the run after writing checkpoints/latest.ckpt
+  std::function<int()> stop_requested;
   bool progress_line = false;
   double log_every_seconds = 10.0;
   Communicator* comm = nullptr;  // nullptr: one process
@@ -50,6 +55,7 @@ struct RefineOptions {
 
 struct RefineResult {
   bool interrupted = false;
+  int stop_signal = 0;  // interrupted: the largest stop request over ranks (e.g. SIGTERM)
   std::int64_t generations = 0;
   std::int64_t es_env_steps = 0;  // spent by refinement (this run and resumed parts)
   double center_return = NAN;     // last center evaluation
