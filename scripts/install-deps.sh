@@ -6,8 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain (clang-format checks the code style in .ci/run)
   build-essential cmake git pkg-config ccache clang-format
-  # clang with libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
-  clang libclang-rt-14-dev
+  # clang with libFuzzer and the sanitizers' runtimes, and LLVM's OpenMP for clang (scripts/fuzz.sh)
+  clang libclang-rt-14-dev libomp-dev
   # simulator: MuJoCo 2.2.2; its CMake target needs libqhull-dev and the OpenGL headers
   libmujoco-dev libmujoco-samples libqhull-dev libgl-dev
   # libraries

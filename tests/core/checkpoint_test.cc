@@ -6,9 +6,13 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "tdes/core/error.h"
 
@@ -239,6 +243,44 @@ TEST(Checkpoint, DimensionAndFinitenessChecks) {
   c.actor.sizes = {3, 4, 5};
   c.actor.params.assign(3 * 4 + 4 + 4 * 5 + 5, 0.0);
   EXPECT_THROW(CheckpointFromJson(CheckpointToJson(c), "shape"), UsageError);
+}
+
+// integers out of range are refused by name, never wrapped to another value (the fuzz inputs of
+// tests/data/fuzz/checkpoint_fuzz/ hold such files)
+TEST(Checkpoint, IntegersOutsideTheirRangeAreRefused) {
+  const auto refused = [](nlohmann::json j, const std::string& what) {
+    // recompute the checksum the reader compares against (checkpoint.h)
+    j["checksum"] = 0;
+    const std::vector<std::uint8_t> bytes = nlohmann::json::to_cbor(j);
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (const std::uint8_t b : bytes) h = (h ^ b) * 0x100000001b3ull;
+    j["checksum"] = h;
+    try {
+      CheckpointFromJson(j, "ranges");
+    } catch (const UsageError& e) {
+      return std::string(e.what()).find(what) != std::string::npos ? std::string()
+                                                                   : std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  nlohmann::json j = CheckpointToJson(Sample());
+  j["task"]["obs_dim"] = (std::uint64_t{1} << 32) + 3;  // once read as 3
+  EXPECT_EQ(refused(j, "'task.obs_dim' is 4294967299, expected an integer from 1 to"), "");
+  j = CheckpointToJson(Sample());
+  j["actor"]["sizes"] = {3, std::uint64_t{1} << 32, 2};  // once read as a layer of 0 units
+  EXPECT_EQ(refused(j, "'actor.sizes' must hold integers from 1 to 2147483647"), "");
+  j = CheckpointToJson(Sample());
+  j["actor"]["sizes"] = {3, 2147483647, 2};  // once an int overflow computing its size
+  EXPECT_EQ(refused(j, "'actor.params' holds 26 values, expected 12884901884"), "");
+  j = CheckpointToJson(Sample());
+  j["actor"]["sizes"] = {3, 2147483647, 2147483647, 2147483647, 2};  // past 2^62 parameters
+  EXPECT_EQ(refused(j, "'actor.sizes' describe more parameters than a checkpoint can hold"), "");
+  j = CheckpointToJson(Sample());
+  j["optimizer"]["steps"] = std::numeric_limits<std::uint64_t>::max();  // once read as -1
+  EXPECT_EQ(refused(j, "'optimizer.steps' is out of the 64-bit integer range"), "");
+  j = CheckpointToJson(Sample());
+  j["env_steps"]["ppo"] = -5;
+  EXPECT_EQ(refused(j, "'env_steps.ppo' is -5, expected an integer from 0 to"), "");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -30,18 +31,78 @@ inline void ConfigInput(std::string_view input) {
     std::stringstream lines{std::string(input.substr(nul + 1))};
     for (std::string line; std::getline(lines, line);) sets.push_back(line);
   }
+  Config c;
   try {
-    const Config c = ParseConfig(yaml, "fuzz.yaml", sets);
-    // what run folders and checkpoints store reads back as the same config
-    if (ConfigToJson(ConfigFromJson(ConfigToJson(c), "fuzz.json")) != ConfigToJson(c)) {
-      throw std::logic_error("the resolved config does not round-trip");
-    }
+    c = ParseConfig(yaml, "fuzz.yaml", sets);
   } catch (const UsageError&) {
+    return;
+  }
+  // what run folders and checkpoints store (config.yaml, the checkpoints' JSON) reads back as the
+  // same config; refusing it (UsageError) is a defect too
+  const nlohmann::json resolved = ConfigToJson(c);
+  if (ConfigToJson(ConfigFromJson(resolved, "fuzz.json")) != resolved) {
+    throw std::logic_error("the resolved config does not round-trip through JSON");
+  }
+  if (ConfigToJson(ParseConfig(ConfigToYaml(c), "config.yaml")) != resolved) {
+    throw std::logic_error("the resolved config does not round-trip through config.yaml");
   }
 }
 
-// the bytes of a checkpoint file
+namespace detail {
+
+// builds a CBOR document like json::from_cbor, giving up on nesting deeper than 64 levels (the
+// library's reader refuses those; this copy only keeps the harness off a deep recursion)
+class ShallowCbor : public nlohmann::detail::json_sax_dom_parser<nlohmann::json> {
+ public:
+  explicit ShallowCbor(nlohmann::json& j) : json_sax_dom_parser(j, false) {}
+  bool start_object(std::size_t n) {
+    return ++depth_ <= 64 && json_sax_dom_parser::start_object(n);
+  }
+  bool end_object() {
+    --depth_;
+    return json_sax_dom_parser::end_object();
+  }
+  bool start_array(std::size_t n) { return ++depth_ <= 64 && json_sax_dom_parser::start_array(n); }
+  bool end_array() {
+    --depth_;
+    return json_sax_dom_parser::end_array();
+  }
+
+ private:
+  int depth_ = 0;
+};
+
+// the checksum a checkpoint document needs (checkpoint.h: FNV-1a 64 of its CBOR with checksum 0)
+inline std::uint64_t Checksum(nlohmann::json j) {
+  j["checksum"] = 0;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const std::uint8_t b : nlohmann::json::to_cbor(j)) h = (h ^ b) * 0x100000001b3ull;
+  return h;
+}
+
+}  // namespace detail
+
+// the bytes of a checkpoint file; a CBOR map also goes through the field checks with its checksum
+// made right (a mutated file almost never passes the checksum, and the checks behind it are
+// where the reader meets sizes and values)
 inline void CheckpointInput(std::string_view bytes) {
+  {
+    nlohmann::json j;
+    detail::ShallowCbor sax(j);
+    bool ok = false;
+    try {
+      ok = nlohmann::json::sax_parse(bytes, &sax, nlohmann::json::input_format_t::cbor);
+    } catch (const nlohmann::json::exception&) {
+    }
+    if (ok && j.is_object()) {
+      j["checksum"] = detail::Checksum(j);
+      try {
+        const Checkpoint c = CheckpointFromJson(j, "fuzz.ckpt");
+        (void)CheckpointFromJson(CheckpointToJson(c), "round trip");
+      } catch (const UsageError&) {
+      }
+    }
+  }
   static const std::filesystem::path file =
       std::filesystem::temp_directory_path() /
       ("tdes_checkpoint_fuzz_" + std::to_string(::getpid()) + ".ckpt");

@@ -5,7 +5,9 @@
 
 #include <bit>
 #include <cerrno>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -23,6 +25,9 @@ using json = nlohmann::json;
 // the deepest nesting of maps and lists a checkpoint may hold (tdes writes about 6 levels); the
 // reader refuses deeper documents before descending into them
 constexpr int kMaxCborDepth = 64;
+// the largest count (steps, iterations, parameters) a checkpoint may hold: two of them add up
+// without overflowing 64 bits
+constexpr std::int64_t kMaxCount = std::int64_t{1} << 62;
 
 std::uint64_t Fnv1a(const std::uint8_t* data, std::size_t n) {
   std::uint64_t h = 0xcbf29ce484222325ull;
@@ -68,7 +73,20 @@ class Reader {
   std::int64_t Int(const json& j, const std::string& key, const std::string& path) const {
     const json& v = At(j, key, path);
     if (!v.is_number_integer()) Fail(Join(path, key), "is not an integer");
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
+      Fail(Join(path, key), "is out of the 64-bit integer range");
+    }
     return v.get<std::int64_t>();
+  }
+  // an integer from lo to hi
+  std::int64_t Int(const json& j, const std::string& key, const std::string& path, std::int64_t lo,
+                   std::int64_t hi) const {
+    const std::int64_t x = Int(j, key, path);
+    if (x < lo || x > hi) {
+      Fail(Join(path, key), "is " + std::to_string(x) + ", expected an integer from " +
+                                std::to_string(lo) + " to " + std::to_string(hi));
+    }
+    return x;
   }
   bool Bool(const json& j, const std::string& key, const std::string& path) const {
     const json& v = At(j, key, path);
@@ -101,10 +119,14 @@ json NetToJson(const CheckpointNet& n) {
   return {{"sizes", n.sizes}, {"activation", n.activation}, {"params", ToBinary(n.params)}};
 }
 
+// the parameter count of layers of these sizes (each at most INT_MAX), or -1 past kMaxCount
 long NetParamCount(const std::vector<int>& sizes) {
   long count = 0;
-  for (std::size_t l = 1; l < sizes.size(); ++l)
-    count += static_cast<long>(sizes[l]) * (sizes[l - 1] + 1);
+  for (std::size_t l = 1; l < sizes.size(); ++l) {
+    const long layer = static_cast<long>(sizes[l]) * (static_cast<long>(sizes[l - 1]) + 1);
+    if (layer > kMaxCount - count) return -1;
+    count += layer;
+  }
   return count;
 }
 
@@ -113,14 +135,18 @@ CheckpointNet NetFromJson(const Reader& r, const json& j, const std::string& pat
   const json& sizes = r.At(j, "sizes", path);
   if (!sizes.is_array()) r.Fail(path + ".sizes", "is not a list");
   for (const json& s : sizes) {
-    if (!s.is_number_integer() || s.get<long>() <= 0) {
-      r.Fail(path + ".sizes", "must hold positive integers");
+    if (!s.is_number_integer() || s.get<std::int64_t>() <= 0 ||
+        (s.is_number_unsigned() && s.get<std::uint64_t>() > INT_MAX) ||
+        s.get<std::int64_t>() > INT_MAX) {
+      r.Fail(path + ".sizes", "must hold integers from 1 to " + std::to_string(INT_MAX));
     }
     n.sizes.push_back(s.get<int>());
   }
   if (n.sizes.size() == 1) r.Fail(path + ".sizes", "needs at least an input and an output size");
+  const long count = NetParamCount(n.sizes);
+  if (count < 0) r.Fail(path + ".sizes", "describe more parameters than a checkpoint can hold");
   n.activation = r.Str(j, "activation", path);
-  n.params = r.Array(j, "params", path, NetParamCount(n.sizes));
+  n.params = r.Array(j, "params", path, count);
   return n;
 }
 
@@ -138,7 +164,7 @@ std::vector<std::pair<std::string, int>> TermsFromJson(const Reader& r, const js
   std::vector<std::pair<std::string, int>> terms;
   for (const json& t : list) {
     terms.emplace_back(r.Str(t, "name", path + "." + key),
-                       static_cast<int>(r.Int(t, "dim", path + "." + key)));
+                       static_cast<int>(r.Int(t, "dim", path + "." + key, 0, INT_MAX)));
   }
   return terms;
 }
@@ -300,9 +326,8 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   Checkpoint c;
   const json& task = r.At(j, "task", "");
   c.task = r.Str(task, "name", "task");
-  c.obs_dim = static_cast<int>(r.Int(task, "obs_dim", "task"));
-  c.action_dim = static_cast<int>(r.Int(task, "action_dim", "task"));
-  if (c.obs_dim <= 0 || c.action_dim <= 0) r.Fail("task", "has non-positive dimensions");
+  c.obs_dim = static_cast<int>(r.Int(task, "obs_dim", "task", 1, INT_MAX));
+  c.action_dim = static_cast<int>(r.Int(task, "action_dim", "task", 1, INT_MAX));
   c.observation_terms = TermsFromJson(r, task, "observation_terms", "task");
   c.action_terms = TermsFromJson(r, task, "action_terms", "task");
 
@@ -332,7 +357,7 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
 
   const json& opt = r.At(j, "optimizer", "");
   c.optimizer.kind = r.Str(opt, "kind", "optimizer");
-  c.optimizer.steps = r.Int(opt, "steps", "optimizer");
+  c.optimizer.steps = r.Int(opt, "steps", "optimizer", 0, kMaxCount);
   c.optimizer.beta1 = r.Num(opt, "beta1", "optimizer");
   c.optimizer.beta2 = r.Num(opt, "beta2", "optimizer");
   c.optimizer.eps = r.Num(opt, "eps", "optimizer");
@@ -342,11 +367,11 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   const json& sched = r.At(j, "schedule", "");
   c.schedule.learning_rate = r.Num(sched, "learning_rate", "schedule");
   c.schedule.sigma = r.Num(sched, "sigma", "schedule");
-  c.schedule.iteration = r.Int(sched, "iteration", "schedule");
-  c.schedule.generation = r.Int(sched, "generation", "schedule");
+  c.schedule.iteration = r.Int(sched, "iteration", "schedule", 0, kMaxCount);
+  c.schedule.generation = r.Int(sched, "generation", "schedule", 0, kMaxCount);
   const json& steps = r.At(j, "env_steps", "");
-  c.env_steps.ppo = r.Int(steps, "ppo", "env_steps");
-  c.env_steps.es = r.Int(steps, "es", "env_steps");
+  c.env_steps.ppo = r.Int(steps, "ppo", "env_steps", 0, kMaxCount);
+  c.env_steps.es = r.Int(steps, "es", "env_steps", 0, kMaxCount);
 
   const json& rngs = r.At(j, "rngs", "");
   if (!rngs.is_object()) r.Fail("rngs", "is not a map");
