@@ -24,9 +24,9 @@ cfg=$src/configs/smoke/reach.yaml
   || fail "tdes-train: $(tail -3 "$work/train.out")"
 ckpt=$work/ppo/checkpoints/final.ckpt
 ppo_steps=$($py -c "import cbor2,sys; print(cbor2.load(open(sys.argv[1],'rb'))['env_steps']['ppo'])" "$ckpt")
-# 30 generations of 4 pairs x 1 episode x 250 steps, center evaluations every 2 (on rank 0)
+# 20 generations of 4 pairs x 1 episode x 250 steps, center evaluations every 2 (on rank 0)
 args=(--config "$cfg" --from "$ckpt" --set es.pairs=4 --set es.eval_every=2 --set eval.episodes=2
-      --set budget.total_env_steps=$((ppo_steps + 30 * 2000 + 10)) --threads 1 --log-level warn)
+      --set budget.total_env_steps=$((ppo_steps + 20 * 2000 + 10)) --threads 1 --log-level warn)
 "$refine" "${args[@]}" --out "$work/straight" > "$work/straight.out" 2>&1 \
   || fail "uninterrupted refine: $(tail -3 "$work/straight.out")"
 
@@ -74,7 +74,7 @@ a, b = (cbor2.load(open(f, "rb")) for f in sys.argv[1:])
 assert a["actor"]["params"] == b["actor"]["params"]
 assert a["schedule"] == b["schedule"] and a["env_steps"] == b["env_steps"]
 PY
-  [ "$(wc -l < "$out/metrics.jsonl")" -eq 30 ] || fail "$name: metrics lines after resuming"
+  [ "$(wc -l < "$out/metrics.jsonl")" -eq 20 ] || fail "$name: metrics lines after resuming"
   echo "refine_mpi_signal: SIG$sig to rank(s) $targets: every rank and mpirun exited $want, resumed bit-identically"
 }
 

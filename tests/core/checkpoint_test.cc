@@ -264,19 +264,19 @@ TEST(Checkpoint, IntegersOutsideTheirRangeAreRefused) {
     return std::string("accepted");
   };
   nlohmann::json j = CheckpointToJson(Sample());
-  j["task"]["obs_dim"] = (std::uint64_t{1} << 32) + 3;  // once read as 3
+  j["task"]["obs_dim"] = (std::uint64_t{1} << 32) + 3;  // a cast to int reads 3
   EXPECT_EQ(refused(j, "'task.obs_dim' is 4294967299, expected an integer from 1 to"), "");
   j = CheckpointToJson(Sample());
-  j["actor"]["sizes"] = {3, std::uint64_t{1} << 32, 2};  // once read as a layer of 0 units
+  j["actor"]["sizes"] = {3, std::uint64_t{1} << 32, 2};  // a cast to int reads 0 units
   EXPECT_EQ(refused(j, "'actor.sizes' must hold integers from 1 to 2147483647"), "");
   j = CheckpointToJson(Sample());
-  j["actor"]["sizes"] = {3, 2147483647, 2};  // once an int overflow computing its size
+  j["actor"]["sizes"] = {3, 2147483647, 2};  // INT_MAX + 1 overflows an int
   EXPECT_EQ(refused(j, "'actor.params' holds 26 values, expected 12884901884"), "");
   j = CheckpointToJson(Sample());
   j["actor"]["sizes"] = {3, 2147483647, 2147483647, 2147483647, 2};  // past 2^62 parameters
   EXPECT_EQ(refused(j, "'actor.sizes' describe more parameters than a checkpoint can hold"), "");
   j = CheckpointToJson(Sample());
-  j["optimizer"]["steps"] = std::numeric_limits<std::uint64_t>::max();  // once read as -1
+  j["optimizer"]["steps"] = std::numeric_limits<std::uint64_t>::max();  // a cast to int64 reads -1
   EXPECT_EQ(refused(j, "'optimizer.steps' is out of the 64-bit integer range"), "");
   j = CheckpointToJson(Sample());
   j["env_steps"]["ppo"] = -5;
