@@ -64,26 +64,81 @@ execute_process(COMMAND ${CMAKE_COMMAND} ${TDES_REVISION_ARGS})
 add_custom_target(tdes_source_revision COMMAND ${CMAKE_COMMAND} ${TDES_REVISION_ARGS}
                   BYPRODUCTS ${TDES_REVISION_SOURCE} VERBATIM)
 
-file(GLOB_RECURSE TDES_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/*.cc)
-list(FILTER TDES_LIB_SOURCES EXCLUDE REGEX "/lib/tdes/viz/")
-add_library(tdes STATIC ${TDES_LIB_SOURCES} ${TDES_REVISION_SOURCE})
-add_library(tdes::tdes ALIAS tdes)
-add_dependencies(tdes tdes_source_revision)
-target_include_directories(tdes PUBLIC ${CMAKE_SOURCE_DIR}/lib)
+# Every library object, compiled once with one set of flags (one object folder, CMakeFiles/tdes.dir,
+# which ccache shares between build folders); the layer libraries below are made from them.
+add_library(tdes_flags INTERFACE)
+target_include_directories(tdes_flags INTERFACE ${CMAKE_SOURCE_DIR}/lib)
 # Eigen never forks its own OpenMP team: its GEMM costs more in fork/join than it gains at these
 # sizes and its idle workers spin on the cores the envs need; tdes parallelizes over envs,
 # candidates and loss chunks itself
-target_compile_definitions(tdes PUBLIC
+target_compile_definitions(tdes_flags INTERFACE
   TDES_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" EIGEN_DONT_PARALLELIZE)
-target_link_libraries(tdes PUBLIC
+target_link_libraries(tdes_flags INTERFACE
   Eigen3::Eigen mujoco::mujoco yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
   CLI11::CLI11 OpenMP::OpenMP_CXX)
-tdes_set_warnings(tdes)
 if(TDES_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
-  target_compile_definitions(tdes PUBLIC TDES_WITH_MPI)
-  target_link_libraries(tdes PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(tdes_flags INTERFACE TDES_WITH_MPI)
+  target_link_libraries(tdes_flags INTERFACE MPI::MPI_CXX)
 endif()
+file(GLOB_RECURSE TDES_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/*.cc)
+list(FILTER TDES_LIB_SOURCES EXCLUDE REGEX "/lib/tdes/viz/")
+add_library(tdes OBJECT ${TDES_LIB_SOURCES} ${TDES_REVISION_SOURCE})
+add_dependencies(tdes tdes_source_revision)
+target_link_libraries(tdes PUBLIC tdes_flags)
+tdes_set_warnings(tdes)
+
+# One static library per layer of lib/tdes/ (docs/architecture.md), linking only the layers
+# below it. tdes_add_layer(<layer> [LAYERS <layers below>]) declares the layer's dependencies once:
+# they give the link line, and the layer's `tdes/<x>/` includes are checked against them
+# (cmake/CheckLayer.cmake) before anything compiles, so an include of a layer that is not below,
+# and with it any call into one, fails the build naming the file and the header.
+add_custom_target(tdes_layering)
+add_dependencies(tdes tdes_layering)
+function(tdes_check_includes layer)
+  set(visible ${layer})
+  foreach(dep ${ARGN})
+    get_property(below GLOBAL PROPERTY tdes_layer_${dep}_visible)
+    list(APPEND visible ${below})
+  endforeach()
+  list(REMOVE_DUPLICATES visible)
+  set_property(GLOBAL PROPERTY tdes_layer_${layer}_visible ${visible})
+  file(GLOB_RECURSE files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/${layer}/*.cc
+       ${CMAKE_SOURCE_DIR}/lib/tdes/${layer}/*.h)
+  set(stamp ${CMAKE_BINARY_DIR}/layering/${layer}.checked)
+  string(REPLACE ";" "," visible_arg "${visible}")
+  add_custom_command(OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} -DLAYER=${layer} -DVISIBLE=${visible_arg} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+            -DSTAMP=${stamp} -P ${CMAKE_SOURCE_DIR}/cmake/CheckLayer.cmake
+    DEPENDS ${files} ${CMAKE_SOURCE_DIR}/cmake/CheckLayer.cmake
+    COMMENT "Checking the includes of lib/tdes/${layer} (it may see: ${visible_arg})" VERBATIM)
+  add_custom_target(tdes_${layer}_layering DEPENDS ${stamp})
+  add_dependencies(tdes_layering tdes_${layer}_layering)
+endfunction()
+function(tdes_add_layer layer)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LAYERS")
+  tdes_check_includes(${layer} ${arg_LAYERS})
+  set(targets tdes_flags)
+  foreach(dep ${arg_LAYERS})
+    list(APPEND targets tdes::${dep})
+  endforeach()
+  add_library(tdes_${layer} STATIC $<FILTER:$<TARGET_OBJECTS:tdes>,INCLUDE,/lib/tdes/${layer}/>)
+  add_library(tdes::${layer} ALIAS tdes_${layer})
+  target_link_libraries(tdes_${layer} PUBLIC ${targets})
+endfunction()
+
+tdes_add_layer(core)                   # rng, checkpoints, config reading, run folders; no task
+target_sources(tdes_core PRIVATE $<FILTER:$<TARGET_OBJECTS:tdes>,INCLUDE,/generated/>)
+tdes_add_layer(env LAYERS core)        # MuJoCo envs, controllers, tasks, the task registry
+tdes_add_layer(nn LAYERS core)         # MLP, Adam, Gaussian head, normalizer, policy
+tdes_add_layer(rl LAYERS env nn)       # PPO
+tdes_add_layer(eval LAYERS env nn)     # evaluation, results tables, statistics
+tdes_add_layer(es LAYERS env nn)       # the ES refiner: laws, noise, estimator, optimizers, MPI
+tdes_add_layer(exp LAYERS rl eval es)  # tdes-train's and tdes-refine's runs, handoff, diagnostic
+# every layer but rendering: what the apps and the tests link
+add_library(tdes_all INTERFACE)
+add_library(tdes::tdes ALIAS tdes_all)
+target_link_libraries(tdes_all INTERFACE tdes::exp)
 
 # rendering (headless EGL + MuJoCo's renderer, PNG and MP4 output) is its own library: only
 # tdes-eval and the tests link it, so training and refinement can never render
@@ -92,8 +147,10 @@ find_package(ZLIB REQUIRED)
 file(GLOB TDES_VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/tdes/viz/*.cc)
 add_library(tdes_viz STATIC ${TDES_VIZ_SOURCES})
 add_library(tdes::viz ALIAS tdes_viz)
-target_link_libraries(tdes_viz PUBLIC tdes::tdes PRIVATE OpenGL::EGL ZLIB::ZLIB)
+target_link_libraries(tdes_viz PUBLIC tdes::eval PRIVATE OpenGL::EGL ZLIB::ZLIB)
 tdes_set_warnings(tdes_viz)
+tdes_check_includes(viz eval)
+add_dependencies(tdes_viz tdes_viz_layering)
 
 # thin apps: one folder each, one main.cc
 file(GLOB TDES_APP_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/apps/*)

@@ -25,6 +25,7 @@
 
 #include "tdes/core/config.h"
 #include "tdes/env/registry.h"
+#include "tdes/env/task_config.h"
 #include "tdes/rl/ppo.h"
 
 namespace {
@@ -38,7 +39,7 @@ std::string g_config = kSourceDir + "/configs/lift_cube.yaml";
 std::vector<std::string> g_sets;
 
 tdes::Config BenchConfig(int envs) {
-  tdes::Config c = tdes::LoadConfig(g_config, g_sets);
+  tdes::Config c = tdes::LoadConfig(g_config, g_sets, tdes::CheckTaskConfig);
   c.env.num_envs = envs;
   c.ppo.steps_per_env = g_steps;
   c.ppo.eval_every = 0;

@@ -16,7 +16,7 @@
 #include "tdes/core/resources.h"
 #include "tdes/env/registry.h"
 #include "tdes/eval/evaluate.h"
-#include "tdes/eval/stats.h"
+#include "tdes/eval/stats_command.h"
 #include "tdes/nn/policy.h"
 #include "tdes/viz/rollout_video.h"
 

@@ -1,4 +1,4 @@
-// tdes-refine: ES refinement of a checkpoint (see tdes/es/refine_run.h); also the noise sampler
+// tdes-refine: ES refinement of a checkpoint (see tdes/exp/refine.h); also the noise sampler
 // (--sample-noise) and the estimator-variance diagnostic (--diagnose-variance).
 // Built with TDES_WITH_MPI, `mpirun -np P tdes-refine ...` splits the population over ranks.
 #include <spdlog/spdlog.h>
@@ -15,9 +15,13 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 #include "tdes/core/resources.h"
+#include "tdes/env/task_config.h"
 #include "tdes/es/mpi_communicator.h"
-#include "tdes/es/refine_run.h"
+#include "tdes/es/refine_config.h"
+#include "tdes/exp/refine.h"
+#include "tdes/exp/variance_diagnostic.h"
 
 #ifdef TDES_WITH_MPI
 #include <mpi.h>
@@ -43,47 +47,34 @@ int main(int argc, char** argv) {
   tdes::Communicator* comm = nullptr;
 #endif
   CLI::App app{"tdes-refine: ES refinement (TD-ES and ablations) of a checkpoint", "tdes-refine"};
-  std::string config_file, from, method, out, json_out, log_level = "info";
-  std::vector<std::string> sets;
-  std::uint64_t seed = 0;
-  int threads = 0, diagnose = 0;
+  tdes::RunCommandLine cli;
+  std::string from, method, json_out;
+  int diagnose = 0;
   std::int64_t sample_noise = 0;
-  bool resume = false, force = false;
-  app.add_option("--config", config_file,
-                 "YAML config (with --resume: defaults to DIR/config.yaml)");
   app.add_option("--from", from, "parent checkpoint (PPO or refined)");
-  app.add_option("--method", method,
-                 "es.method: tdes, gaussian, gaussian_matched, uniform, "
-                 "truncated_gaussian, beta, raised_cosine");
-  app.add_option("--set", sets, "override a config key: key.path=value (repeatable)");
-  auto* seed_opt = app.add_option("--seed", seed, "run seed (overrides seed)");
-  auto* threads_opt = app.add_option("--threads", threads, "OpenMP threads, 0 = all cores");
-  app.add_option("--out", out, "run folder (default runs/<task>-<method>-seed<seed>)");
-  app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
-  app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
+  std::string methods;
+  for (const std::string& m : tdes::kEsMethods) methods += (methods.empty() ? "" : ", ") + m;
+  app.add_option("--method", method, "es.method: " + methods);
+  cli.AddTo(app, "runs/<task>-<method>-seed<seed>");
   auto* noise_opt = app.add_option("--sample-noise", sample_noise,
                                    "print N draws of sigma x u of the configured law and exit");
   auto* diag_opt =
       app.add_option("--diagnose-variance", diagnose,
                      "K gradient estimates per law at --from; JSON to --json or stdout");
   app.add_option("--json", json_out, "output file of --diagnose-variance");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
 
   return tdes::RunApp(app, argc, argv, [&] {
-    tdes::SetLogLevel(log_level);
+    tdes::SetLogLevel(cli.log_level);
     if (comm != nullptr && comm->rank() != 0) spdlog::set_level(spdlog::level::warn);
-    if (!method.empty()) sets.push_back("es.method=" + method);
-    if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
-    if (threads_opt->count() > 0) {
-      tdes::RequireThreads(threads, "--threads");
-      sets.push_back("threads=" + std::to_string(threads));
-    }
+    if (!method.empty()) cli.sets.push_back("es.method=" + method);
+    const std::vector<std::string> sets = cli.Overrides();
 
     if (noise_opt->count() > 0) {
       // the law and sigma come from the config (or the defaults): the task does not matter
-      const tdes::Config cfg = config_file.empty()
-                                   ? tdes::ParseConfig("task: reach\n", "<defaults>", sets)
-                                   : tdes::LoadConfig(config_file, sets);
+      const tdes::Config cfg =
+          cli.config_file.empty()
+              ? tdes::ParseConfig("task: reach\n", "<defaults>", sets, tdes::CheckTaskConfig)
+              : tdes::LoadConfig(cli.config_file, sets, tdes::CheckTaskConfig);
       const std::vector<double> draws = tdes::SampleNoise(cfg, sample_noise);
       if (comm == nullptr || comm->rank() == 0) {
         for (double x : draws) std::printf("%.17g\n", x);
@@ -91,13 +82,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    if (config_file.empty()) {
-      if (!(resume && !out.empty())) {
-        throw tdes::UsageError("--config F is required (or --resume --out DIR)");
-      }
-      config_file = (std::filesystem::path(out) / "config.yaml").string();
-    }
-    const tdes::Config cfg = tdes::LoadConfig(config_file, sets);
+    const tdes::Config cfg = tdes::LoadConfig(cli.ConfigFile(), sets, tdes::CheckTaskConfig);
 
     if (diag_opt->count() > 0) {
       if (from.empty()) throw tdes::UsageError("--diagnose-variance needs --from CKPT");
@@ -117,11 +102,12 @@ int main(int argc, char** argv) {
     tdes::RefineOptions options;
     options.config = cfg;
     options.from = from;
-    options.out = out.empty() ? std::filesystem::path("runs") / (cfg.task + "-" + cfg.es.method +
-                                                                 "-seed" + std::to_string(cfg.seed))
-                              : std::filesystem::path(out);
-    options.resume = resume;
-    options.force = force;
+    options.out = cli.out.empty()
+                      ? std::filesystem::path("runs") /
+                            (cfg.task + "-" + cfg.es.method + "-seed" + std::to_string(cfg.seed))
+                      : std::filesystem::path(cli.out);
+    options.resume = cli.resume;
+    options.force = cli.force;
     options.comm = comm;
     options.progress_line = ::isatty(STDOUT_FILENO) != 0;
     options.stop_requested = [] { return tdes::StopSignal() != 0; };

@@ -11,6 +11,7 @@
 #include <iterator>
 
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 
 namespace tdes {
 namespace {

@@ -7,13 +7,14 @@
 
 #include "tdes/core/error.h"
 #include "tdes/env/registry.h"
+#include "tdes/env/task_config.h"
 
 namespace tdes {
 namespace {
 
 std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
   try {
-    ParseConfig(yaml, "test.yaml", sets);
+    ParseConfig(yaml, "test.yaml", sets, CheckTaskConfig);
   } catch (const UsageError& e) {
     return e.what();
   }
@@ -21,8 +22,9 @@ std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& set
 }
 
 TEST(Config, DefaultsComeFromCodeAndFileOverrides) {
-  const Config c = ParseConfig(
-      "task: reach\nppo:\n  learning_rate: 3.0e-4\n  actor: {hidden: [32, 16]}\n", "test.yaml");
+  const Config c =
+      ParseConfig("task: reach\nppo:\n  learning_rate: 3.0e-4\n  actor: {hidden: [32, 16]}\n",
+                  "test.yaml", {}, CheckTaskConfig);
   EXPECT_EQ(c.task, "reach");
   EXPECT_EQ(c.ppo.learning_rate, 3.0e-4);
   EXPECT_EQ(c.ppo.actor.hidden, (std::vector<int>{32, 16}));
@@ -90,21 +92,27 @@ TEST(Config, EsRules) {
   EXPECT_NE(ErrorOf("task: reach\nes: {learning_rate_schedule: cosine}\n")
                 .find("expected one of constant, sigma"),
             std::string::npos);
-  EXPECT_EQ(ParseConfig("task: reach\nes: {learning_rate_schedule: sigma}\n", "t")
-                .es.learning_rate_schedule,
-            "sigma");
+  EXPECT_EQ(
+      ParseConfig("task: reach\nes: {learning_rate_schedule: sigma}\n", "t", {}, CheckTaskConfig)
+          .es.learning_rate_schedule,
+      "sigma");
   EXPECT_NE(ErrorOf("task: reach\nes: {beta: 0}\n").find("es.beta"), std::string::npos);
   for (const auto& m : kEsMethods) {
     EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;
   }
   // the law's name is accepted and read as the method it names
-  EXPECT_EQ(ParseConfig("task: reach\nes: {method: triangular}\n", "t").es.method, "tdes");
-  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"es.method=triangular"}).es.method, "tdes");
+  EXPECT_EQ(
+      ParseConfig("task: reach\nes: {method: triangular}\n", "t", {}, CheckTaskConfig).es.method,
+      "tdes");
+  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"es.method=triangular"}, CheckTaskConfig).es.method,
+            "tdes");
 }
 
 TEST(Config, FitnessSelectionAndEvalPlateau) {
-  EXPECT_EQ(ParseConfig("task: reach\n", "t").es.fitness, "discounted_return");
-  EXPECT_EQ(ParseConfig("task: reach\nes: {fitness: success}\n", "t").es.fitness, "success");
+  EXPECT_EQ(ParseConfig("task: reach\n", "t", {}, CheckTaskConfig).es.fitness, "discounted_return");
+  EXPECT_EQ(
+      ParseConfig("task: reach\nes: {fitness: success}\n", "t", {}, CheckTaskConfig).es.fitness,
+      "success");
   EXPECT_NE(ErrorOf("task: reach\nes: {fitness: reward}\n")
                 .find("expected one of discounted_return, return, success"),
             std::string::npos);
@@ -129,8 +137,8 @@ TEST(Config, FitnessSelectionAndEvalPlateau) {
       "plateau_min_success: 0.6}}\n"
       "ppo: {eval_every: 5, select: best_validation}\nes: {fitness: return, select: "
       "best_validation}\n",
-      "t");
-  const Config back = ParseConfig(ConfigToYaml(c), "t");
+      "t", {}, CheckTaskConfig);
+  const Config back = ParseConfig(ConfigToYaml(c), "t", {}, CheckTaskConfig);
   EXPECT_EQ(back.budget.handoff.plateau_env_steps, 500000);
   EXPECT_EQ(back.budget.handoff.plateau_margin_se, 1.5);
   EXPECT_EQ(back.budget.handoff.plateau_min_success, 0.6);
@@ -139,7 +147,7 @@ TEST(Config, FitnessSelectionAndEvalPlateau) {
             std::string::npos);
   EXPECT_EQ(back.ppo.select, "best_validation");
   EXPECT_EQ(back.es.fitness, "return");
-  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "j")), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "j", CheckTaskConfig)), ConfigToJson(c));
 }
 
 TEST(Config, MinibatchesCannotExceedTheBatch) {
@@ -151,7 +159,8 @@ TEST(Config, MinibatchesCannotExceedTheBatch) {
 TEST(Config, SetOverridesAndNamesTheOverrideInErrors) {
   const Config c = ParseConfig("task: reach\n", "test.yaml",
                                {"ppo.learning_rate=0.002", "budget.handoff.enabled=false",
-                                "ppo.actor.hidden=[4, 4]", "seed=9"});
+                                "ppo.actor.hidden=[4, 4]", "seed=9"},
+                               CheckTaskConfig);
   EXPECT_EQ(c.ppo.learning_rate, 0.002);
   EXPECT_FALSE(c.budget.handoff.enabled);
   EXPECT_EQ(c.ppo.actor.hidden, (std::vector<int>{4, 4}));
@@ -185,62 +194,68 @@ TEST(Config, DuplicateAndComplexKeysAreErrorsNamingTheLine) {
 }
 
 TEST(Config, SeedsTakeTheWholeUnsigned64BitRange) {
-  EXPECT_EQ(ParseConfig("task: reach\nseed: 9223372036854775808\n", "t").seed,
+  EXPECT_EQ(ParseConfig("task: reach\nseed: 9223372036854775808\n", "t", {}, CheckTaskConfig).seed,
             9223372036854775808ull);
-  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"seed=18446744073709551615"}).seed,
+  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"seed=18446744073709551615"}, CheckTaskConfig).seed,
             18446744073709551615ull);
-  EXPECT_EQ(ParseConfig("task: reach\neval: {seed: 5e3}\n", "t").eval.seed, 5000u);
+  EXPECT_EQ(ParseConfig("task: reach\neval: {seed: 5e3}\n", "t", {}, CheckTaskConfig).eval.seed,
+            5000u);
   EXPECT_EQ(ErrorOf("task: reach\nseed: 18446744073709551616\n"),
             "test.yaml:2:7: seed: expected an integer in [0, 18446744073709551615], got "
             "'18446744073709551616'");
   EXPECT_EQ(ErrorOf("task: reach\nseed: -1\n"),
             "test.yaml:2:7: seed: expected an integer in [0, 18446744073709551615], got -1");
   // a seed past 2^63 survives the resolved config's round trip
-  Config c = ParseConfig("task: reach\n", "t");
+  Config c = ParseConfig("task: reach\n", "t", {}, CheckTaskConfig);
   c.seed = 18446744073709551615ull;
-  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "json").seed, c.seed);
-  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "y").seed, c.seed);
+  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "json", CheckTaskConfig).seed, c.seed);
+  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "y", {}, CheckTaskConfig).seed, c.seed);
 }
 
 TEST(Config, ADirectoryOrADeviceIsNotAConfigFile) {
   try {
-    LoadConfig("/dev/null");
+    LoadConfig("/dev/null", {}, CheckTaskConfig);
     ADD_FAILURE();
   } catch (const UsageError& e) {
     EXPECT_EQ(
         std::string(e.what()),
         "/dev/null: is not a regular file (a device, pipe or socket), expected a config file");
   }
-  EXPECT_THROW(LoadConfig(std::filesystem::temp_directory_path()), UsageError);
+  EXPECT_THROW(LoadConfig(std::filesystem::temp_directory_path(), {}, CheckTaskConfig), UsageError);
 }
 
 TEST(Config, ResolvedYamlAndJsonRoundTripExactly) {
-  Config c = ParseConfig("task: reach\n", "t.yaml");
+  Config c = ParseConfig("task: reach\n", "t.yaml", {}, CheckTaskConfig);
   c.ppo.learning_rate = 0.1 + 0.2;  // not a short decimal
   c.es.sigma = 1.0 / 3.0;
   c.budget.total_env_steps = 123456789;
   c.ppo.critic.activation = "tanh";
   c.budget.handoff.eval_success_rate = 0.45;
-  const Config y = ParseConfig(ConfigToYaml(c), "resolved.yaml");
-  const Config j = ConfigFromJson(ConfigToJson(c), "json");
+  const Config y = ParseConfig(ConfigToYaml(c), "resolved.yaml", {}, CheckTaskConfig);
+  const Config j = ConfigFromJson(ConfigToJson(c), "json", CheckTaskConfig);
   EXPECT_EQ(ConfigToJson(y), ConfigToJson(c));
   EXPECT_EQ(ConfigToJson(j), ConfigToJson(c));
   EXPECT_EQ(y.ppo.learning_rate, 0.1 + 0.2);
   EXPECT_EQ(j.budget.handoff.eval_success_rate, 0.45);
-  EXPECT_EQ(OverrideConfig(c, {"ppo.epochs=2"}).ppo.epochs, 2);
+  EXPECT_EQ(OverrideConfig(c, {"ppo.epochs=2"}, CheckTaskConfig).ppo.epochs, 2);
 }
 
 // ppo.noise_correlation: one value for every action dimension or one per dimension, each in [0, 1]
 TEST(Config, NoiseCorrelationIsOneValueOrOnePerActionDimension) {
-  EXPECT_TRUE(ParseConfig("task: reach\n", "t.yaml").ppo.noise_correlation.empty());
+  EXPECT_TRUE(
+      ParseConfig("task: reach\n", "t.yaml", {}, CheckTaskConfig).ppo.noise_correlation.empty());
   EXPECT_EQ(
-      ParseConfig("task: reach\nppo: {noise_correlation: 0.5}\n", "t.yaml").ppo.noise_correlation,
+      ParseConfig("task: reach\nppo: {noise_correlation: 0.5}\n", "t.yaml", {}, CheckTaskConfig)
+          .ppo.noise_correlation,
       (std::vector<double>{0.5}));
-  const Config c = ParseConfig(
-      "task: lift_cube\nppo: {noise_correlation: [0, 0, 0, 0, 0, 0, 0, 0.9]}\n", "t.yaml");
+  const Config c =
+      ParseConfig("task: lift_cube\nppo: {noise_correlation: [0, 0, 0, 0, 0, 0, 0, 0.9]}\n",
+                  "t.yaml", {}, CheckTaskConfig);
   EXPECT_EQ(c.ppo.noise_correlation, (std::vector<double>{0, 0, 0, 0, 0, 0, 0, 0.9}));
-  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
-  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml", {}, CheckTaskConfig)),
+            ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json", CheckTaskConfig)),
+            ConfigToJson(c));
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  noise_correlation: [0.5, 0.5]\n"),
             "test.yaml:3:22: ppo.noise_correlation: expected one value or 7 (reach's action "
             "dimension), got 2");
@@ -254,17 +269,23 @@ TEST(Config, NoiseCorrelationIsOneValueOrOnePerActionDimension) {
 // ppo.init_std: the same rule, each value > 0; one value stays a scalar in the resolved config, so
 // runs from before the list existed resume against the same config JSON
 TEST(Config, InitStdIsOneValueOrOnePerActionDimension) {
-  EXPECT_EQ(ParseConfig("task: reach\n", "t.yaml").ppo.init_std, (std::vector<double>{1.0}));
-  const Config one = ParseConfig("task: reach\nppo: {init_std: 0.5}\n", "t.yaml");
+  EXPECT_EQ(ParseConfig("task: reach\n", "t.yaml", {}, CheckTaskConfig).ppo.init_std,
+            (std::vector<double>{1.0}));
+  const Config one =
+      ParseConfig("task: reach\nppo: {init_std: 0.5}\n", "t.yaml", {}, CheckTaskConfig);
   EXPECT_EQ(one.ppo.init_std, (std::vector<double>{0.5}));
   EXPECT_EQ(ConfigToJson(one)["ppo"]["init_std"], nlohmann::json(0.5));
   EXPECT_NE(ConfigToYaml(one).find("  init_std: 0.5\n"), std::string::npos);
-  const Config c = ParseConfig(
-      "task: lift_cube\nppo: {init_std: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1]}\n", "t.yaml");
+  const Config c =
+      ParseConfig("task: lift_cube\nppo: {init_std: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1]}\n",
+                  "t.yaml", {}, CheckTaskConfig);
   EXPECT_EQ(c.ppo.init_std, (std::vector<double>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1.0}));
-  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
-  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
-  EXPECT_EQ(OverrideConfig(one, {"ppo.init_std=[0.5,0.5,0.5,0.5,0.5,0.5,2]"}).ppo.init_std.back(),
+  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml", {}, CheckTaskConfig)),
+            ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json", CheckTaskConfig)),
+            ConfigToJson(c));
+  EXPECT_EQ(OverrideConfig(one, {"ppo.init_std=[0.5,0.5,0.5,0.5,0.5,0.5,2]"}, CheckTaskConfig)
+                .ppo.init_std.back(),
             2.0);
   EXPECT_EQ(
       ErrorOf("task: reach\nppo:\n  init_std: [0.5, 0.5]\n"),
@@ -277,15 +298,20 @@ TEST(Config, InitStdIsOneValueOrOnePerActionDimension) {
 }
 
 TEST(Config, CurriculumEnvStepsNeedATaskWithACurriculum) {
-  EXPECT_EQ(ParseConfig("task: lift_cube\n", "t.yaml").env.curriculum_env_steps, 0);
-  const Config c = ParseConfig("task: lift_cube_rel\nenv: {curriculum_env_steps: 5e6}\n", "t.yaml");
+  EXPECT_EQ(
+      ParseConfig("task: lift_cube\n", "t.yaml", {}, CheckTaskConfig).env.curriculum_env_steps, 0);
+  const Config c = ParseConfig("task: lift_cube_rel\nenv: {curriculum_env_steps: 5e6}\n", "t.yaml",
+                               {}, CheckTaskConfig);
   EXPECT_EQ(c.env.curriculum_env_steps, 5000000);
-  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml")), ConfigToJson(c));
-  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json")), ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ParseConfig(ConfigToYaml(c), "resolved.yaml", {}, CheckTaskConfig)),
+            ConfigToJson(c));
+  EXPECT_EQ(ConfigToJson(ConfigFromJson(ConfigToJson(c), "json", CheckTaskConfig)),
+            ConfigToJson(c));
   // the switch is at the first PPO iteration that starts at or after the mark
   EXPECT_FALSE(CurriculumActive(c, 4999999));
   EXPECT_TRUE(CurriculumActive(c, 5000000));
-  EXPECT_FALSE(CurriculumActive(ParseConfig("task: lift_cube\n", "t.yaml"), 1000000000));
+  EXPECT_FALSE(CurriculumActive(ParseConfig("task: lift_cube\n", "t.yaml", {}, CheckTaskConfig),
+                                1000000000));
   EXPECT_EQ(ErrorOf("task: reach\nenv:\n  curriculum_env_steps: 1000\n"),
             "test.yaml:3:25: env.curriculum_env_steps: expected 0: task 'reach' has no reward "
             "curriculum (tasks with one: lift_cube, lift_cube_rel), got 1000");
@@ -295,7 +321,7 @@ TEST(Config, CurriculumEnvStepsNeedATaskWithACurriculum) {
 
 TEST(Config, UnreadableFileIsAUsageError) {
   try {
-    LoadConfig("/nonexistent/dir/cfg.yaml");
+    LoadConfig("/nonexistent/dir/cfg.yaml", {}, CheckTaskConfig);
     FAIL();
   } catch (const UsageError& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/cfg.yaml: cannot read config file");
@@ -307,21 +333,23 @@ TEST(Config, EsGammaAndPpoEvalEveryAreValidated) {
             "test.yaml:3:10: es.gamma: expected a number in (0, 1], got 0");
   EXPECT_EQ(ErrorOf("task: reach\nppo:\n  eval_every: -1\n"),
             "test.yaml:3:15: ppo.eval_every: expected an integer >= 0, got -1");
-  const Config c =
-      ParseConfig("task: reach\nes: {gamma: 1.0}\nppo: {eval_every: 7}\n", "test.yaml");
+  const Config c = ParseConfig("task: reach\nes: {gamma: 1.0}\nppo: {eval_every: 7}\n", "test.yaml",
+                               {}, CheckTaskConfig);
   EXPECT_EQ(c.es.gamma, 1.0);
   EXPECT_EQ(c.ppo.eval_every, 7);
-  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.gamma, 0.99);
+  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml", {}, CheckTaskConfig).es.gamma, 0.99);
 }
 
 TEST(Config, EsCheckpointEveryIsValidatedAndRoundTrips) {
   EXPECT_EQ(ErrorOf("task: reach\nes:\n  checkpoint_every: -1\n"),
             "test.yaml:3:21: es.checkpoint_every: expected an integer >= 0, got -1");
-  const Config c = ParseConfig("task: reach\nes: {checkpoint_every: 3}\n", "test.yaml");
+  const Config c =
+      ParseConfig("task: reach\nes: {checkpoint_every: 3}\n", "test.yaml", {}, CheckTaskConfig);
   EXPECT_EQ(c.es.checkpoint_every, 3);
-  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "json").es.checkpoint_every, 3);
-  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "resolved.yaml").es.checkpoint_every, 3);
-  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.checkpoint_every, 10);
+  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "json", CheckTaskConfig).es.checkpoint_every, 3);
+  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "resolved.yaml", {}, CheckTaskConfig).es.checkpoint_every,
+            3);
+  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml", {}, CheckTaskConfig).es.checkpoint_every, 10);
 }
 
 TEST(Config, ShippedConfigsLoad) {
@@ -331,7 +359,7 @@ TEST(Config, ShippedConfigsLoad) {
     for (const std::string& task : TaskNames()) {
       const std::filesystem::path path = sub / (task + ".yaml");
       ASSERT_TRUE(std::filesystem::exists(path)) << path;
-      EXPECT_EQ(LoadConfig(path).task, task) << path;
+      EXPECT_EQ(LoadConfig(path, {}, CheckTaskConfig).task, task) << path;
     }
   }
 }

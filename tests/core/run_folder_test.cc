@@ -9,6 +9,7 @@
 #include <string>
 
 #include "tdes/core/error.h"
+#include "tdes/env/task_config.h"
 
 namespace tdes {
 namespace {
@@ -53,7 +54,7 @@ std::string ErrorOf(const fs::path& out, bool resume, bool force) {
 }
 
 const Config& TestConfig() {
-  static const Config cfg = ParseConfig("task: reach\nseed: 7\n", "test.yaml");
+  static const Config cfg = ParseConfig("task: reach\nseed: 7\n", "test.yaml", {}, CheckTaskConfig);
   return cfg;
 }
 

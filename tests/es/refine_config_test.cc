@@ -1,5 +1,7 @@
 // es.truncated_std: validated like es.beta, and the law tdes-refine samples (--sample-noise,
 // --diagnose-variance, refinement) has the variance of the configured std.
+#include "tdes/es/refine_config.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,14 +10,14 @@
 
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
-#include "tdes/es/refine_run.h"
+#include "tdes/env/task_config.h"
 
 namespace tdes {
 namespace {
 
 std::string ErrorOf(const std::string& yaml) {
   try {
-    ParseConfig(yaml, "test.yaml");
+    ParseConfig(yaml, "test.yaml", {}, CheckTaskConfig);
   } catch (const UsageError& e) {
     return e.what();
   }
@@ -31,11 +33,12 @@ TEST(RefineConfig, TruncatedStdMustBePositiveAndFinite) {
 }
 
 TEST(RefineConfig, TruncatedStdRoundTripsAndReachesTheLaw) {
-  const Config c = ParseConfig("task: reach\nes: {truncated_std: 0.3}\n", "test.yaml");
-  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "back.yaml").es.truncated_std, 0.3);
-  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "back.json").es.truncated_std, 0.3);
+  const Config c =
+      ParseConfig("task: reach\nes: {truncated_std: 0.3}\n", "test.yaml", {}, CheckTaskConfig);
+  EXPECT_EQ(ParseConfig(ConfigToYaml(c), "back.yaml", {}, CheckTaskConfig).es.truncated_std, 0.3);
+  EXPECT_EQ(ConfigFromJson(ConfigToJson(c), "back.json", CheckTaskConfig).es.truncated_std, 0.3);
   EXPECT_EQ(LawParamsFromConfig(c).truncated_std, 0.3);
-  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml").es.truncated_std, 0.5);
+  EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml", {}, CheckTaskConfig).es.truncated_std, 0.5);
 }
 
 TEST(RefineConfig, SampledVarianceFollowsTruncatedStd) {
@@ -45,7 +48,7 @@ TEST(RefineConfig, SampledVarianceFollowsTruncatedStd) {
     const Config c = ParseConfig(std::string("task: reach\nes: {method: truncated_gaussian, "
                                              "sigma: 0.5, sigma_min: 0.001, truncated_std: ") +
                                      s + "}\n",
-                                 "test.yaml");
+                                 "test.yaml", {}, CheckTaskConfig);
     const std::vector<double> x = SampleNoise(c, n);  // sigma * u
     double sum = 0.0, sq = 0.0;
     for (double v : x) {

@@ -10,6 +10,7 @@
 
 #include "tdes/core/error.h"
 #include "tdes/eval/results_csv.h"
+#include "tdes/eval/stats_report.h"
 
 namespace tdes {
 namespace {

@@ -12,6 +12,7 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
 #include "tdes/env/registry.h"
+#include "tdes/env/task_config.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/nn/policy.h"
 
@@ -21,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 Config Tiny(std::int64_t total = 8 * 24 * 6) {
-  Config c = ParseConfig("task: reach\n", "test");
+  Config c = ParseConfig("task: reach\n", "test", {}, CheckTaskConfig);
   c.threads = 2;
   c.env.num_envs = 8;
   c.budget.total_env_steps = total;
@@ -92,7 +93,8 @@ TEST(RunTraining, WritesTheRunFolder) {
   EXPECT_EQ(summary["handoff"]["fired"], false);
   EXPECT_EQ(summary["ppo_env_steps"], 8 * 24 * 6);
   // the resolved config reloads to the same values
-  EXPECT_EQ(ConfigToJson(LoadConfig(out / "config.yaml")), ConfigToJson(Tiny()));
+  EXPECT_EQ(ConfigToJson(LoadConfig(out / "config.yaml", {}, CheckTaskConfig)),
+            ConfigToJson(Tiny()));
   const Checkpoint c = LoadCheckpoint(out / "checkpoints/final.ckpt", "reach");
   EXPECT_EQ(c.schedule.iteration, 6);
   EXPECT_EQ(c.lineage.method, "ppo");
@@ -449,7 +451,7 @@ TEST(RunTraining, SelectBestValidationKeepsTheBestEvaluatedPolicy) {
             8 * 24 * 8);  // the whole budget was spent
   // the rule needs the evaluations it selects among
   c.ppo.eval_every = 0;
-  EXPECT_THROW(ParseConfig(ConfigToYaml(c), "test"), UsageError);
+  EXPECT_THROW(ParseConfig(ConfigToYaml(c), "test", {}, CheckTaskConfig), UsageError);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/env/task_config.h"
 #include "tdes/eval/results_csv.h"
 #include "tdes/eval/stats.h"
 
@@ -31,9 +32,10 @@ inline void ConfigInput(std::string_view input) {
     for (std::string line; std::getline(lines, line);) sets.push_back(line);
   }
   try {
-    const Config c = ParseConfig(yaml, "fuzz.yaml", sets);
+    const Config c = ParseConfig(yaml, "fuzz.yaml", sets, CheckTaskConfig);
     // what run folders and checkpoints store reads back as the same config
-    if (ConfigToJson(ConfigFromJson(ConfigToJson(c), "fuzz.json")) != ConfigToJson(c)) {
+    if (ConfigToJson(ConfigFromJson(ConfigToJson(c), "fuzz.json", CheckTaskConfig)) !=
+        ConfigToJson(c)) {
       throw std::logic_error("the resolved config does not round-trip");
     }
   } catch (const UsageError&) {

@@ -11,8 +11,9 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/env/registry.h"
-#include "tdes/es/refine_run.h"
+#include "tdes/env/task_config.h"
 #include "tdes/eval/evaluate.h"
+#include "tdes/exp/refine.h"
 #include "tdes/exp/train.h"
 #include "tdes/nn/policy.h"
 
@@ -42,7 +43,8 @@ TEST(EsLong, TdesImprovesAnUndertrainedReachPpoPolicy) {
   const Config cfg = LoadConfig(
       fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
       {"threads=2", "budget.total_env_steps=1200000", "budget.handoff.success_rate=1.0",
-       "budget.handoff.max_fraction=0.4", "ppo.eval_every=0", "ppo.select=last", "es.method=tdes"});
+       "budget.handoff.max_fraction=0.4", "ppo.eval_every=0", "ppo.select=last", "es.method=tdes"},
+      CheckTaskConfig);
   TrainOptions t;
   t.config = cfg;
   t.out = root / "ppo";

@@ -9,6 +9,7 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/env/registry.h"
+#include "tdes/env/task_config.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/exp/train.h"
 #include "tdes/nn/policy.h"
@@ -23,7 +24,8 @@ TEST(ReachLearning, ConfigReachesNinetyPercentSuccess) {
   // the PPO-only run to the config's full 3M-step budget (the config hands over at 50% otherwise)
   o.config = LoadConfig(
       fs::path(TDES_SOURCE_DIR) / "configs" / "reach.yaml",
-      {"threads=2", "budget.handoff.enabled=false", "ppo.eval_every=0", "ppo.select=last"});
+      {"threads=2", "budget.handoff.enabled=false", "ppo.eval_every=0", "ppo.select=last"},
+      CheckTaskConfig);
   o.out = fs::temp_directory_path() / ("tdes_long_reach_" + std::to_string(::getpid()));
   o.force = true;
   o.log_every_seconds = 30.0;

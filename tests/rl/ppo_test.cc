@@ -7,12 +7,13 @@
 
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/env/task_config.h"
 
 namespace tdes {
 namespace {
 
 Config SmallReach(int num_envs = 8) {
-  Config c = ParseConfig("task: reach\n", "test");
+  Config c = ParseConfig("task: reach\n", "test", {}, CheckTaskConfig);
   c.env.num_envs = num_envs;
   c.ppo.steps_per_env = 24;
   c.ppo.epochs = 2;
@@ -175,7 +176,7 @@ TEST(PpoTrainer, EntropyCoefficientDecaysToItsFinalValue) {
 // starts at the mark; the run is the same up to it and differs after, and a resume across the
 // switch is still exact (the state is derived from the env steps)
 TEST(PpoTrainer, RewardCurriculumSwitchesAtItsEnvStepMark) {
-  Config c = ParseConfig("task: lift_cube\n", "test");
+  Config c = ParseConfig("task: lift_cube\n", "test", {}, CheckTaskConfig);
   c.env.num_envs = 4;
   c.ppo.steps_per_env = 16;
   c.ppo.epochs = 1;

@@ -12,6 +12,7 @@
 #include "tdes/core/build_isa.h"
 #include "tdes/core/error.h"
 #include "tdes/core/mujoco.h"
+#include "tdes/core/resources.h"
 #include "tdes/core/source_revision.h"
 
 namespace tdes {
@@ -98,6 +99,39 @@ void SetLogLevel(const std::string& level) {
                      "' (valid: trace, debug, info, warn, error, critical, off)");
   }
   spdlog::set_level(parsed);
+}
+
+void RunCommandLine::AddTo(CLI::App& app, const std::string& out_default) {
+  app.add_option("--config", config_file,
+                 "YAML config (with --resume: defaults to DIR/config.yaml)");
+  app.add_option("--set", sets, "override a config key: key.path=value (repeatable)");
+  seed_option_ = app.add_option("--seed", seed, "run seed (overrides seed)");
+  threads_option_ =
+      app.add_option("--threads", threads, "OpenMP threads, 0 = all cores (overrides threads)");
+  app.add_option("--out", out, "run folder (default " + out_default + ")");
+  app.add_flag("--resume", resume, "continue the run in --out from checkpoints/latest.ckpt");
+  app.add_flag("--force", force, "replace an existing run folder of the same kind (docs/cli.md)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+}
+
+std::string RunCommandLine::ConfigFile() const {
+  if (!config_file.empty()) return config_file;
+  if (!(resume && !out.empty())) {
+    throw UsageError("--config F is required (or --resume --out DIR)");
+  }
+  return (std::filesystem::path(out) / "config.yaml").string();
+}
+
+std::vector<std::string> RunCommandLine::Overrides() const {
+  std::vector<std::string> all = sets;
+  if (seed_option_ != nullptr && seed_option_->count() > 0) {
+    all.push_back("seed=" + std::to_string(seed));
+  }
+  if (threads_option_ != nullptr && threads_option_->count() > 0) {
+    RequireThreads(threads, "--threads");
+    all.push_back("threads=" + std::to_string(threads));
+  }
+  return all;
 }
 
 }  // namespace tdes

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace tdes {
 
@@ -33,5 +35,26 @@ int InterruptedExitCode();
 
 // Sets spdlog's level from a name (trace, debug, info, warn, error, off); UsageError otherwise.
 void SetLogLevel(const std::string& level);
+
+// The options tdes-train and tdes-refine share: --config, --set, --seed, --threads, --out,
+// --resume, --force and --log-level (docs/cli.md).
+struct RunCommandLine {
+  std::string config_file, out, log_level = "info";
+  std::vector<std::string> sets;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  bool resume = false, force = false;
+
+  // Adds the options to app; out_default says where the run folder goes without --out.
+  void AddTo(CLI::App& app, const std::string& out_default);
+  // --config, or with --resume --out DIR the run's DIR/config.yaml; UsageError without either.
+  std::string ConfigFile() const;
+  // --set, then seed= and threads= for --seed and --threads (UsageError for a bad --threads).
+  std::vector<std::string> Overrides() const;
+
+ private:
+  CLI::Option* seed_option_ = nullptr;
+  CLI::Option* threads_option_ = nullptr;
+};
 
 }  // namespace tdes

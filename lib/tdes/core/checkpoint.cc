@@ -14,6 +14,7 @@
 
 #include "tdes/core/error.h"
 #include "tdes/core/files.h"
+#include "tdes/core/hash.h"
 
 namespace tdes {
 namespace {
@@ -23,15 +24,6 @@ using json = nlohmann::json;
 // the deepest nesting of maps and lists a checkpoint may hold (tdes writes about 6 levels); the
 // reader refuses deeper documents before descending into them
 constexpr int kMaxCborDepth = 64;
-
-std::uint64_t Fnv1a(const std::uint8_t* data, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= data[i];
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 std::string Hex(std::uint64_t h) {
   char buf[17];
@@ -173,7 +165,7 @@ class CborDepthLimit : public nlohmann::detail::json_sax_dom_parser<json> {
 std::uint64_t DocumentChecksum(json j) {
   j["checksum"] = 0;
   const std::vector<std::uint8_t> bytes = json::to_cbor(j);
-  return Fnv1a(bytes.data(), bytes.size());
+  return Fnv1a(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace
@@ -468,9 +460,8 @@ std::string FileHash(const std::filesystem::path& path) {
   RequireRegularFile(path, "checkpoint");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError(path.string() + ": cannot open for hashing");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
-  return "fnv1a64:" + Hex(Fnv1a(bytes.data(), bytes.size()));
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return "fnv1a64:" + Hex(Fnv1a(bytes));
 }
 
 }  // namespace tdes

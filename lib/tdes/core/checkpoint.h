@@ -117,7 +117,4 @@ void RequireResumableBuild(const Checkpoint& c, const std::string& source);
 // "fnv1a64:<16 hex>" of a file's bytes (lineage parent hashes)
 std::string FileHash(const std::filesystem::path& path);
 
-// Writes bytes to path atomically (temp file in the same folder, fsync, rename, fsync folder).
-void WriteFileAtomic(const std::filesystem::path& path, const std::string& bytes);
-
 }  // namespace tdes

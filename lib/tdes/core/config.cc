@@ -13,8 +13,6 @@
 
 #include "tdes/core/error.h"
 #include "tdes/core/files.h"
-// the registry names the valid tasks; reading it here lets an unknown task name its line
-#include "tdes/env/registry.h"
 
 namespace tdes {
 namespace {
@@ -39,11 +37,20 @@ class Ctx {
                          const std::string& what) const {
     throw UsageError(Where(node, path) + ": " + path + ": " + what);
   }
-  const std::string& source() const { return source_; }
+  // remembers where the value of a key came from, for the checks that run after reading
+  void Locate(const YAML::Node& node, const std::string& path) const {
+    located_[path] = Where(node, path);
+  }
+  // the same for a key that may be absent: an absent one is named at `fallback`
+  void LocateIfAbsent(const YAML::Node& fallback, const std::string& path) const {
+    located_.emplace(path, Where(fallback, path));
+  }
+  ConfigSource Located() const { return ConfigSource(source_, located_); }
 
  private:
   std::string source_;
   std::map<std::string, std::string> overrides_;
+  mutable std::map<std::string, std::string> located_;
 };
 
 std::string Shown(const YAML::Node& n) {
@@ -145,8 +152,8 @@ double HalfOpenUnit(const Ctx& ctx, const YAML::Node& n, const std::string& path
   Require(ctx, n, path, x > 0.0 && x <= 1.0, "a number in (0, 1]", Num(x));
   return x;
 }
-// one number for every action dimension or a list of one per dimension (ReadConfig checks the
-// length against the task's action dimension once the task is known); [] reads as empty
+// one number for every action dimension or a list of one per dimension (CheckTaskConfig checks
+// the length against the task's action dimension); [] reads as empty
 std::vector<double> PerDimension(const Ctx& ctx, const YAML::Node& n, const std::string& path,
                                  double (*read)(const Ctx&, const YAML::Node&, const std::string&),
                                  const std::string& expected) {
@@ -197,18 +204,246 @@ std::uint64_t ReadSeed(const Ctx& ctx, const YAML::Node& n, const std::string& p
   return static_cast<std::uint64_t>(s);
 }
 
-using Handler = std::function<void(const YAML::Node&, const std::string&)>;
+// --- the schema: every config key once, in the order of the resolved YAML -----------------------
+//
+// A Field binds a key path to its member of Config (KEY(ppo.clip) gives both), to the reader that
+// parses and range-checks it (its message names the bound) and, through the member's type, to its
+// YAML text and JSON value. Sections come from the paths; a key is added with one line here and its
+// member (with its default) in config.h.
 
-// walks a map section: every key must have a handler
-void Section(const Ctx& ctx, const YAML::Node& node, const std::string& path,
-             const std::vector<std::pair<std::string, Handler>>& fields) {
+template <typename T>
+using Reader = std::function<T(const Ctx&, const YAML::Node&, const std::string&)>;
+
+struct Field {
+  std::string path;
+  std::function<void(const Ctx&, const YAML::Node&, const std::string&, Config&)> read;
+  std::function<std::string(const Config&)> yaml;
+  std::function<nlohmann::json(const Config&)> json;
+};
+
+std::string Bool(bool b) { return b ? "true" : "false"; }
+
+template <typename T>
+std::string List(const std::vector<T>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
+  return s + "]";
+}
+
+std::string Yaml(int x) { return std::to_string(x); }
+std::string Yaml(std::int64_t x) { return std::to_string(x); }
+std::string Yaml(std::uint64_t x) { return std::to_string(x); }
+std::string Yaml(double x) { return Num(x); }
+std::string Yaml(bool x) { return Bool(x); }
+std::string Yaml(const std::string& x) { return x; }
+template <typename T>
+std::string Yaml(const std::vector<T>& x) {
+  return List(x);
+}
+
+// `get` is a generic lambda returning the member of a Config (const or not)
+template <typename Get, typename T>
+Field MakeField(std::string path, Get get, Reader<T> read) {
+  return {std::move(path),
+          [get, read](const Ctx& ctx, const YAML::Node& n, const std::string& p, Config& c) {
+            get(c) = read(ctx, n, p);
+          },
+          [get](const Config& c) { return Yaml(get(c)); },
+          [get](const Config& c) { return nlohmann::json(get(c)); }};
+}
+
+// one value for every action dimension or one per dimension: a single value prints as a scalar
+template <typename Get>
+Field ScalarOrListField(std::string path, Get get, Reader<std::vector<double>> read) {
+  Field f = MakeField(std::move(path), get, read);
+  f.yaml = [get](const Config& c) {
+    const std::vector<double>& v = get(c);
+    return v.size() == 1 ? Num(v[0]) : List(v);
+  };
+  f.json = [get](const Config& c) {
+    const std::vector<double>& v = get(c);
+    return v.size() == 1 ? nlohmann::json(v[0]) : nlohmann::json(v);
+  };
+  return f;
+}
+
+#define KEY(member) \
+#member, [](auto& c) -> auto& { return c.member; }
+
+// readers, by bound
+Reader<double> NumberIn(double lo, double hi, bool open_low, const std::string& shown) {
+  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+    const double x = ReadDouble(ctx, n, p);
+    Require(ctx, n, p, (open_low ? x > lo : x >= lo) && x <= hi, "a number in " + shown, Num(x));
+    return x;
+  };
+}
+Reader<double> PositiveNumber() { return Positive; }
+Reader<double> NonNegativeNumber() { return NonNegative; }
+Reader<double> UnitNumber() { return Unit; }
+Reader<double> HalfOpenUnitNumber() { return HalfOpenUnit; }
+Reader<int> IntIn(std::int64_t lo, std::int64_t hi = std::numeric_limits<int>::max()) {
+  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+    return IntAtLeast(ctx, n, p, lo, hi);
+  };
+}
+Reader<std::int64_t> Int64From(std::int64_t lo, std::string note = "") {
+  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+    return Int64AtLeast(ctx, n, p, lo, note);
+  };
+}
+Reader<std::uint64_t> Seed() { return ReadSeed; }
+Reader<bool> Flag() { return ReadBool; }
+Reader<std::string> OneOf(std::vector<std::string> valid) {
+  return [valid = std::move(valid)](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+    return ReadChoice(ctx, n, p, valid);
+  };
+}
+Reader<std::string> AnyString() { return ReadString; }
+Reader<std::vector<int>> LayerSizes() {
+  return [](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+    if (!n.IsSequence() || n.size() == 0) {
+      ctx.Fail(n, p, "expected a non-empty list of layer sizes, got " + Shown(n));
+    }
+    std::vector<int> sizes;
+    for (std::size_t k = 0; k < n.size(); ++k) {
+      sizes.push_back(IntAtLeast(ctx, n[k], p + "[" + std::to_string(k) + "]", 1, 65536));
+    }
+    return sizes;
+  };
+}
+Reader<std::vector<double>> PerDimensionOf(double (*read)(const Ctx&, const YAML::Node&,
+                                                          const std::string&),
+                                           std::string expected, bool allow_empty) {
+  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+    std::vector<double> v = PerDimension(ctx, n, p, read, expected);
+    if (v.empty() && !allow_empty) {
+      ctx.Fail(n, p, "expected " + expected + " or a list of them, got an empty list");
+    }
+    return v;
+  };
+}
+// "triangular", the law's name, is an alias of the method tdes (docs/es.md)
+Reader<std::string> EsMethod() {
+  return [](const Ctx& ctx, const YAML::Node& n, const std::string& p) -> std::string {
+    return ReadString(ctx, n, p) == "triangular" ? "tdes" : ReadChoice(ctx, n, p, kEsMethods);
+  };
+}
+
+const std::vector<Field>& Fields() {
+  static const std::vector<Field> fields = {
+      MakeField(KEY(task), AnyString()),
+      MakeField(KEY(seed), Seed()),
+      MakeField(KEY(threads), IntIn(0, 4096)),
+      MakeField(KEY(env.num_envs), IntIn(1, 1 << 20)),
+      MakeField(KEY(env.curriculum_env_steps), Int64From(0)),
+      MakeField(KEY(budget.total_env_steps), Int64From(1)),
+      MakeField(KEY(budget.handoff.enabled), Flag()),
+      MakeField(KEY(budget.handoff.success_rate), UnitNumber()),
+      MakeField(KEY(budget.handoff.eval_success_rate), UnitNumber()),
+      MakeField(KEY(budget.handoff.window), IntIn(1)),
+      MakeField(KEY(budget.handoff.plateau_iterations), IntIn(0)),
+      MakeField(KEY(budget.handoff.plateau_env_steps), Int64From(0, " (0 = off)")),
+      MakeField(KEY(budget.handoff.plateau_margin_se), NonNegativeNumber()),
+      MakeField(KEY(budget.handoff.plateau_min_success), UnitNumber()),
+      MakeField(KEY(budget.handoff.max_fraction), HalfOpenUnitNumber()),
+      MakeField(KEY(ppo.steps_per_env), IntIn(1, 100000)),
+      MakeField(KEY(ppo.learning_rate), NumberIn(0.0, 1.0, true, "(0, 1]")),
+      MakeField(KEY(ppo.schedule), OneOf({"adaptive", "fixed", "linear"})),
+      MakeField(KEY(ppo.desired_kl), PositiveNumber()),
+      MakeField(KEY(ppo.gamma), UnitNumber()),
+      MakeField(KEY(ppo.lam), UnitNumber()),
+      MakeField(KEY(ppo.clip), PositiveNumber()),
+      MakeField(KEY(ppo.value_clip), Flag()),
+      MakeField(KEY(ppo.entropy_coef), NonNegativeNumber()),
+      MakeField(KEY(ppo.entropy_decay_start), Int64From(0)),
+      MakeField(KEY(ppo.entropy_decay_steps), Int64From(0, " (0 = constant)")),
+      MakeField(KEY(ppo.entropy_coef_final), NumberIn(-1.0, 1.0, false, "[-1, 1]")),
+      MakeField(KEY(ppo.value_coef), NonNegativeNumber()),
+      MakeField(KEY(ppo.epochs), IntIn(1, 1000)),
+      MakeField(KEY(ppo.minibatches), IntIn(1)),
+      MakeField(KEY(ppo.max_grad_norm), PositiveNumber()),
+      ScalarOrListField(KEY(ppo.init_std), PerDimensionOf(Positive, "a number > 0", false)),
+      MakeField(KEY(ppo.noise_correlation), PerDimensionOf(Unit, "a number in [0, 1]", true)),
+      MakeField(KEY(ppo.normalize_observations), Flag()),
+      MakeField(KEY(ppo.obs_clip), PositiveNumber()),
+      MakeField(KEY(ppo.actor.hidden), LayerSizes()),
+      MakeField(KEY(ppo.actor.activation), OneOf({"elu", "tanh", "relu"})),
+      MakeField(KEY(ppo.critic.hidden), LayerSizes()),
+      MakeField(KEY(ppo.critic.activation), OneOf({"elu", "tanh", "relu"})),
+      MakeField(KEY(ppo.checkpoint_every), IntIn(0)),
+      MakeField(KEY(ppo.eval_every), IntIn(0)),
+      MakeField(KEY(ppo.select), OneOf(kSelectRules)),
+      MakeField(KEY(es.method), EsMethod()),
+      MakeField(KEY(es.beta), PositiveNumber()),
+      MakeField(KEY(es.truncated_std), PositiveNumber()),
+      MakeField(KEY(es.sigma), PositiveNumber()),
+      MakeField(KEY(es.sigma_decay), HalfOpenUnitNumber()),
+      MakeField(KEY(es.sigma_min), PositiveNumber()),
+      MakeField(KEY(es.learning_rate), PositiveNumber()),
+      MakeField(KEY(es.learning_rate_schedule), OneOf({"constant", "sigma"})),
+      MakeField(KEY(es.optimizer), OneOf({"sgd", "adam"})),
+      MakeField(KEY(es.weight_decay), NonNegativeNumber()),
+      MakeField(KEY(es.pairs), IntIn(1, 1 << 20)),
+      MakeField(KEY(es.episodes_per_candidate), IntIn(1, 100000)),
+      MakeField(KEY(es.action_std), NonNegativeNumber()),
+      MakeField(KEY(es.gamma), HalfOpenUnitNumber()),
+      MakeField(KEY(es.fitness), OneOf(kEsFitness)),
+      MakeField(KEY(es.select), OneOf(kSelectRules)),
+      MakeField(KEY(es.eval_every), IntIn(0)),
+      MakeField(KEY(es.checkpoint_every), IntIn(0)),
+      MakeField(KEY(eval.episodes), IntIn(1, 100000000)),
+      MakeField(KEY(eval.seed), Seed()),
+  };
+  return fields;
+}
+
+#undef KEY
+
+// the sections printed on one line in the resolved YAML ({hidden: [...], activation: elu})
+bool IsFlowSection(const std::string& path) { return path == "ppo.actor" || path == "ppo.critic"; }
+
+// The key tree of Fields(): a section's entries in the order their first key is declared.
+struct KeyNode {
+  std::string name;
+  const Field* field = nullptr;  // a key; else a section
+  std::vector<KeyNode> entries;
+};
+
+KeyNode BuildKeyTree() {
+  KeyNode root;
+  for (const Field& f : Fields()) {
+    KeyNode* node = &root;
+    std::stringstream ss(f.path);
+    for (std::string part; std::getline(ss, part, '.');) {
+      auto it = std::find_if(node->entries.begin(), node->entries.end(),
+                             [&](const KeyNode& e) { return e.name == part; });
+      if (it == node->entries.end()) {
+        node->entries.push_back({part, nullptr, {}});
+        it = node->entries.end() - 1;
+      }
+      node = &*it;
+    }
+    node->field = &f;
+  }
+  return root;
+}
+
+const KeyNode& KeyTree() {
+  static const KeyNode tree = BuildKeyTree();
+  return tree;
+}
+
+// walks a map section: every key must be an entry of the schema's section
+void ReadSection(const Ctx& ctx, const YAML::Node& node, const std::string& path,
+                 const KeyNode& section, Config& c) {
   if (!node || node.IsNull()) return;
-  if (!node.IsMap())
-    ctx.Fail(node, path.empty() ? "(top level)" : path, "expected a map, got " + Shown(node));
+  const std::string shown_path = path.empty() ? "(top level)" : path;
+  if (!node.IsMap()) ctx.Fail(node, shown_path, "expected a map, got " + Shown(node));
   std::map<std::string, YAML::Node> seen;
   for (auto it = node.begin(); it != node.end(); ++it) {
     if (!it->first.IsScalar()) {
-      ctx.Fail(it->first, path.empty() ? "(top level)" : path,
+      ctx.Fail(it->first, shown_path,
                "a key must be a plain name, got " + Shown(it->first) + " as a key");
     }
     const std::string key = it->first.Scalar();
@@ -221,344 +456,79 @@ void Section(const Ctx& ctx, const YAML::Node& node, const std::string& path,
                                          : std::string()));
     }
     seen.emplace(key, it->first);
-    auto f =
-        std::find_if(fields.begin(), fields.end(), [&](const auto& p) { return p.first == key; });
-    if (f == fields.end()) {
+    ctx.Locate(it->second, sub);
+    const auto entry = std::find_if(section.entries.begin(), section.entries.end(),
+                                    [&](const KeyNode& e) { return e.name == key; });
+    if (entry == section.entries.end()) {
       std::vector<std::string> names;
-      for (const auto& p : fields) names.push_back(p.first);
+      for (const KeyNode& e : section.entries) names.push_back(e.name);
       ctx.Fail(it->first, sub, "unknown key (valid here: " + Choices(names) + ")");
     }
-    f->second(it->second, sub);
+    if (entry->field != nullptr) {
+      entry->field->read(ctx, it->second, sub, c);
+    } else {
+      ReadSection(ctx, it->second, sub, *entry, c);
+    }
   }
 }
 
-void ReadNet(const Ctx& ctx, const YAML::Node& node, const std::string& path, NetConfig& c) {
-  Section(
-      ctx, node, path,
-      {{"hidden",
-        [&](const YAML::Node& n, const std::string& p) {
-          if (!n.IsSequence() || n.size() == 0) {
-            ctx.Fail(n, p, "expected a non-empty list of layer sizes, got " + Shown(n));
-          }
-          c.hidden.clear();
-          for (std::size_t k = 0; k < n.size(); ++k) {
-            c.hidden.push_back(IntAtLeast(ctx, n[k], p + "[" + std::to_string(k) + "]", 1, 65536));
-          }
-        }},
-       {"activation", [&](const YAML::Node& n, const std::string& p) {
-          c.activation = ReadChoice(ctx, n, p, {"elu", "tanh", "relu"});
-        }}});
-}
-
-Config ReadConfig(const Ctx& ctx, const YAML::Node& root) {
-  Config c;
-  YAML::Node task_node;
-  YAML::Node minibatch_node, sigma_min_node, entropy_final_node, init_std_node,
-      noise_correlation_node, curriculum_node, ppo_select_node, es_select_node;
-  Section(
-      ctx, root, "",
-      {{"task",
-        [&](const YAML::Node& n, const std::string& p) {
-          c.task = ReadString(ctx, n, p);
-          try {
-            FindTask(c.task);
-          } catch (const UsageError& e) {
-            ctx.Fail(n, p, e.what());
-          }
-          task_node = n;
-        }},
-       {"seed", [&](const YAML::Node& n, const std::string& p) { c.seed = ReadSeed(ctx, n, p); }},
-       {"threads", [&](const YAML::Node& n,
-                       const std::string& p) { c.threads = IntAtLeast(ctx, n, p, 0, 4096); }},
-       {"env",
-        [&](const YAML::Node& n, const std::string& p) {
-          Section(ctx, n, p,
-                  {{"num_envs",
-                    [&](const YAML::Node& v, const std::string& q) {
-                      c.env.num_envs = IntAtLeast(ctx, v, q, 1, 1 << 20);
-                    }},
-                   {"curriculum_env_steps", [&](const YAML::Node& v, const std::string& q) {
-                      c.env.curriculum_env_steps = Int64AtLeast(ctx, v, q, 0);
-                      curriculum_node = v;
-                    }}});
-        }},
-       {"budget",
-        [&](const YAML::Node& n, const std::string& p) {
-          Section(ctx, n, p,
-                  {{"total_env_steps",
-                    [&](const YAML::Node& v, const std::string& q) {
-                      c.budget.total_env_steps = Int64AtLeast(ctx, v, q, 1);
-                    }},
-                   {"handoff", [&](const YAML::Node& v, const std::string& q) {
-                      HandoffConfig& h = c.budget.handoff;
-                      Section(ctx, v, q,
-                              {{"enabled",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.enabled = ReadBool(ctx, w, r);
-                                }},
-                               {"success_rate",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.success_rate = Unit(ctx, w, r);
-                                }},
-                               {"eval_success_rate",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.eval_success_rate = Unit(ctx, w, r);
-                                }},
-                               {"window",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.window = IntAtLeast(ctx, w, r, 1);
-                                }},
-                               {"plateau_iterations",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.plateau_iterations = IntAtLeast(ctx, w, r, 0);
-                                }},
-                               {"plateau_env_steps",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.plateau_env_steps = Int64AtLeast(ctx, w, r, 0, " (0 = off)");
-                                }},
-                               {"plateau_margin_se",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.plateau_margin_se = NonNegative(ctx, w, r);
-                                }},
-                               {"plateau_min_success",
-                                [&](const YAML::Node& w, const std::string& r) {
-                                  h.plateau_min_success = Unit(ctx, w, r);
-                                }},
-                               {"max_fraction", [&](const YAML::Node& w, const std::string& r) {
-                                  h.max_fraction = HalfOpenUnit(ctx, w, r);
-                                }}});
-                    }}});
-        }},
-       {"ppo",
-        [&](const YAML::Node& n, const std::string& p) {
-          PpoConfig& o = c.ppo;
-          Section(
-              ctx, n, p,
-              {{"steps_per_env",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.steps_per_env = IntAtLeast(ctx, v, q, 1, 100000);
-                }},
-               {"learning_rate",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.learning_rate = ReadDouble(ctx, v, q);
-                  Require(ctx, v, q, o.learning_rate > 0.0 && o.learning_rate <= 1.0,
-                          "a number in (0, 1]", Num(o.learning_rate));
-                }},
-               {"schedule",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.schedule = ReadChoice(ctx, v, q, {"adaptive", "fixed", "linear"});
-                }},
-               {"desired_kl", [&](const YAML::Node& v,
-                                  const std::string& q) { o.desired_kl = Positive(ctx, v, q); }},
-               {"gamma",
-                [&](const YAML::Node& v, const std::string& q) { o.gamma = Unit(ctx, v, q); }},
-               {"lam", [&](const YAML::Node& v, const std::string& q) { o.lam = Unit(ctx, v, q); }},
-               {"clip",
-                [&](const YAML::Node& v, const std::string& q) { o.clip = Positive(ctx, v, q); }},
-               {"value_clip", [&](const YAML::Node& v,
-                                  const std::string& q) { o.value_clip = ReadBool(ctx, v, q); }},
-               {"entropy_coef",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.entropy_coef = NonNegative(ctx, v, q);
-                }},
-               {"entropy_decay_start",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.entropy_decay_start = Int64AtLeast(ctx, v, q, 0);
-                }},
-               {"entropy_decay_steps",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.entropy_decay_steps = Int64AtLeast(ctx, v, q, 0, " (0 = constant)");
-                }},
-               {"entropy_coef_final",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.entropy_coef_final = ReadDouble(ctx, v, q);
-                  Require(ctx, v, q, o.entropy_coef_final >= -1.0 && o.entropy_coef_final <= 1.0,
-                          "a number in [-1, 1]", Num(o.entropy_coef_final));
-                  entropy_final_node = v;
-                }},
-               {"value_coef", [&](const YAML::Node& v,
-                                  const std::string& q) { o.value_coef = NonNegative(ctx, v, q); }},
-               {"epochs", [&](const YAML::Node& v,
-                              const std::string& q) { o.epochs = IntAtLeast(ctx, v, q, 1, 1000); }},
-               {"minibatches",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.minibatches = IntAtLeast(ctx, v, q, 1);
-                  minibatch_node = v;
-                }},
-               {"max_grad_norm",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.max_grad_norm = Positive(ctx, v, q);
-                }},
-               {"init_std",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.init_std = PerDimension(ctx, v, q, Positive, "a number > 0");
-                  if (o.init_std.empty())
-                    ctx.Fail(v, q, "expected a number > 0 or a list of them, got an empty list");
-                  init_std_node = v;
-                }},
-               {"noise_correlation",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.noise_correlation = PerDimension(ctx, v, q, Unit, "a number in [0, 1]");
-                  noise_correlation_node = v;
-                }},
-               {"normalize_observations",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.normalize_observations = ReadBool(ctx, v, q);
-                }},
-               {"obs_clip", [&](const YAML::Node& v,
-                                const std::string& q) { o.obs_clip = Positive(ctx, v, q); }},
-               {"actor",
-                [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.actor); }},
-               {"critic",
-                [&](const YAML::Node& v, const std::string& q) { ReadNet(ctx, v, q, o.critic); }},
-               {"checkpoint_every",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.checkpoint_every = IntAtLeast(ctx, v, q, 0);
-                }},
-               {"eval_every",
-                [&](const YAML::Node& v, const std::string& q) {
-                  o.eval_every = IntAtLeast(ctx, v, q, 0);
-                }},
-               {"select", [&](const YAML::Node& v, const std::string& q) {
-                  o.select = ReadChoice(ctx, v, q, kSelectRules);
-                  ppo_select_node = v;
-                }}});
-        }},
-       {"es",
-        [&](const YAML::Node& n, const std::string& p) {
-          EsConfig& e = c.es;
-          Section(
-              ctx, n, p,
-              {{"method",
-                [&](const YAML::Node& v, const std::string& q) {
-                  // "triangular", the law's name, is an alias of the method tdes (docs/es.md)
-                  e.method = ReadString(ctx, v, q) == "triangular"
-                                 ? "tdes"
-                                 : ReadChoice(ctx, v, q, kEsMethods);
-                }},
-               {"beta",
-                [&](const YAML::Node& v, const std::string& q) { e.beta = Positive(ctx, v, q); }},
-               {"truncated_std",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.truncated_std = Positive(ctx, v, q);
-                }},
-               {"sigma",
-                [&](const YAML::Node& v, const std::string& q) { e.sigma = Positive(ctx, v, q); }},
-               {"sigma_decay",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.sigma_decay = HalfOpenUnit(ctx, v, q);
-                }},
-               {"sigma_min",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.sigma_min = Positive(ctx, v, q);
-                  sigma_min_node = v;
-                }},
-               {"learning_rate",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.learning_rate = Positive(ctx, v, q);
-                }},
-               {"learning_rate_schedule",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.learning_rate_schedule = ReadChoice(ctx, v, q, {"constant", "sigma"});
-                }},
-               {"optimizer",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.optimizer = ReadChoice(ctx, v, q, {"sgd", "adam"});
-                }},
-               {"weight_decay",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.weight_decay = NonNegative(ctx, v, q);
-                }},
-               {"pairs",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.pairs = IntAtLeast(ctx, v, q, 1, 1 << 20);
-                }},
-               {"episodes_per_candidate",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.episodes_per_candidate = IntAtLeast(ctx, v, q, 1, 100000);
-                }},
-               {"action_std", [&](const YAML::Node& v,
-                                  const std::string& q) { e.action_std = NonNegative(ctx, v, q); }},
-               {"gamma", [&](const YAML::Node& v,
-                             const std::string& q) { e.gamma = HalfOpenUnit(ctx, v, q); }},
-               {"fitness",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.fitness = ReadChoice(ctx, v, q, kEsFitness);
-                }},
-               {"select",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.select = ReadChoice(ctx, v, q, kSelectRules);
-                  es_select_node = v;
-                }},
-               {"eval_every",
-                [&](const YAML::Node& v, const std::string& q) {
-                  e.eval_every = IntAtLeast(ctx, v, q, 0);
-                }},
-               {"checkpoint_every", [&](const YAML::Node& v, const std::string& q) {
-                  e.checkpoint_every = IntAtLeast(ctx, v, q, 0);
-                }}});
-        }},
-       {"eval", [&](const YAML::Node& n, const std::string& p) {
-          Section(ctx, n, p,
-                  {{"episodes",
-                    [&](const YAML::Node& v, const std::string& q) {
-                      c.eval.episodes = IntAtLeast(ctx, v, q, 1, 100000000);
-                    }},
-                   {"seed", [&](const YAML::Node& v, const std::string& q) {
-                      c.eval.seed = ReadSeed(ctx, v, q);
-                    }}});
-        }}});
-
-  if (c.task.empty()) {
-    throw UsageError(ctx.source() +
-                     ": task: missing required key (a registered task name, valid: " +
-                     Choices(TaskNames()) + ")");
-  }
+// the checks between fields, once every field is read
+void CheckFieldsAgainstEachOther(const Config& c, const ConfigSource& at) {
   const std::int64_t batch = static_cast<std::int64_t>(c.env.num_envs) * c.ppo.steps_per_env;
   if (c.ppo.minibatches > batch) {
-    ctx.Fail(minibatch_node ? minibatch_node : root, "ppo.minibatches",
-             "expected at most env.num_envs x ppo.steps_per_env = " + std::to_string(batch) +
-                 ", got " + std::to_string(c.ppo.minibatches));
+    at.Fail("ppo.minibatches",
+            "expected at most env.num_envs x ppo.steps_per_env = " + std::to_string(batch) +
+                ", got " + std::to_string(c.ppo.minibatches));
   }
   if (c.ppo.entropy_coef_final != 0.0 && c.ppo.entropy_decay_steps == 0) {
-    ctx.Fail(entropy_final_node, "ppo.entropy_coef_final",
-             "expected 0 unless ppo.entropy_decay_steps > 0 (the decay ends at it), got " +
-                 Num(c.ppo.entropy_coef_final));
+    at.Fail("ppo.entropy_coef_final",
+            "expected 0 unless ppo.entropy_decay_steps > 0 (the decay ends at it), got " +
+                Num(c.ppo.entropy_coef_final));
   }
-  const TaskSpec& spec = FindTask(c.task).spec;
-  if (c.env.curriculum_env_steps > 0 && spec.curriculum.empty()) {
-    std::string with;
-    for (const TaskEntry& t : Tasks()) {
-      if (!t.spec.curriculum.empty()) with += (with.empty() ? "" : ", ") + t.spec.name;
-    }
-    ctx.Fail(curriculum_node, "env.curriculum_env_steps",
-             "expected 0: task '" + c.task + "' has no reward curriculum (tasks with one: " + with +
-                 "), got " + std::to_string(c.env.curriculum_env_steps));
-  }
-  const auto check_per_dimension = [&](const std::vector<double>& v, const YAML::Node& node,
-                                       const std::string& path) {
-    if (v.size() > 1 && v.size() != static_cast<std::size_t>(spec.action_dim)) {
-      ctx.Fail(node, path,
-               "expected one value or " + std::to_string(spec.action_dim) + " (" + c.task +
-                   "'s action dimension), got " + std::to_string(v.size()));
-    }
-  };
-  check_per_dimension(c.ppo.init_std, init_std_node, "ppo.init_std");
-  check_per_dimension(c.ppo.noise_correlation, noise_correlation_node, "ppo.noise_correlation");
   // selection and the plateau handoff read the periodic evaluations
   if (c.ppo.select == "best_validation" && c.ppo.eval_every == 0) {
-    ctx.Fail(ppo_select_node, "ppo.select",
-             "best_validation selects among the periodic evaluations: set ppo.eval_every > 0");
+    at.Fail("ppo.select",
+            "best_validation selects among the periodic evaluations: set ppo.eval_every > 0");
   }
   if (c.es.select == "best_validation" && c.es.eval_every == 0) {
-    ctx.Fail(es_select_node, "es.select",
-             "best_validation selects among the center evaluations: set es.eval_every > 0");
+    at.Fail("es.select",
+            "best_validation selects among the center evaluations: set es.eval_every > 0");
   }
   if (c.es.sigma_min > c.es.sigma) {
-    ctx.Fail(sigma_min_node ? sigma_min_node : root, "es.sigma_min",
-             "expected at most es.sigma = " + Num(c.es.sigma) + ", got " + Num(c.es.sigma_min));
+    at.Fail("es.sigma_min",
+            "expected at most es.sigma = " + Num(c.es.sigma) + ", got " + Num(c.es.sigma_min));
   }
+}
+
+Config ReadConfig(const Ctx& ctx, const YAML::Node& root, const ConfigCheck& check) {
+  Config c;
+  ReadSection(ctx, root, "", KeyTree(), c);
+  // a bound between two fields, one of them absent, is named at the top of the file
+  for (const char* path : {"ppo.minibatches", "es.sigma_min"}) ctx.LocateIfAbsent(root, path);
+  const ConfigSource at = ctx.Located();
+  CheckFieldsAgainstEachOther(c, at);
+  if (check) check(c, at);
   return c;
+}
+
+void WriteYaml(std::ostringstream& out, const KeyNode& section, const std::string& path, int indent,
+               const Config& c) {
+  for (const KeyNode& e : section.entries) {
+    const std::string sub = path.empty() ? e.name : path + "." + e.name;
+    out << std::string(indent, ' ') << e.name << ":";
+    if (e.field != nullptr) {
+      out << " " << e.field->yaml(c) << "\n";
+    } else if (IsFlowSection(sub)) {
+      std::string flow;
+      for (const KeyNode& k : e.entries) {
+        flow += (flow.empty() ? "" : ", ") + k.name + ": " + k.field->yaml(c);
+      }
+      out << " {" << flow << "}\n";
+    } else {
+      out << "\n";
+      WriteYaml(out, e, sub, indent + 2, c);
+    }
+  }
 }
 
 // "a.b.c=value" -> path and value node, inserted into root (creating maps on the way)
@@ -600,29 +570,21 @@ void ApplyOverride(YAML::Node& root, const std::string& text,
 }
 
 Config ParseWithOverrides(YAML::Node root, const std::string& source,
-                          const std::vector<std::string>& overrides) {
+                          const std::vector<std::string>& overrides, const ConfigCheck& check) {
   std::map<std::string, std::string> where;
   for (const auto& o : overrides) ApplyOverride(root, o, where);
-  return ReadConfig(Ctx(source, where), root);
-}
-
-void Line(std::ostringstream& out, int indent, const std::string& key, const std::string& value) {
-  out << std::string(indent, ' ') << key << ": " << value << "\n";
-}
-
-std::string Bool(bool b) { return b ? "true" : "false"; }
-
-template <typename T>
-std::string List(const std::vector<T>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
-  return s + "]";
+  return ReadConfig(Ctx(source, where), root, check);
 }
 
 }  // namespace
 
+void ConfigSource::Fail(const std::string& path, const std::string& what) const {
+  const auto it = located_.find(path);
+  throw UsageError((it == located_.end() ? source_ : it->second) + ": " + path + ": " + what);
+}
+
 Config ParseConfig(const std::string& yaml, const std::string& source,
-                   const std::vector<std::string>& overrides) {
+                   const std::vector<std::string>& overrides, const ConfigCheck& check) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
@@ -630,176 +592,45 @@ Config ParseConfig(const std::string& yaml, const std::string& source,
     throw UsageError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": invalid YAML: " + e.msg);
   }
-  return ParseWithOverrides(root, source, overrides);
+  return ParseWithOverrides(root, source, overrides, check);
 }
 
-Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                  const ConfigCheck& check) {
   RequireRegularFile(file, "config");
   std::ifstream in(file);
   if (!in) throw UsageError(file.string() + ": cannot read config file");
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw UsageError(file.string() + ": cannot read config file");
-  return ParseConfig(ss.str(), file.string(), overrides);
+  return ParseConfig(ss.str(), file.string(), overrides, check);
 }
 
-Config OverrideConfig(const Config& base, const std::vector<std::string>& overrides) {
-  return ParseWithOverrides(YAML::Load(ConfigToYaml(base)), "(resolved config)", overrides);
+Config OverrideConfig(const Config& base, const std::vector<std::string>& overrides,
+                      const ConfigCheck& check) {
+  return ParseWithOverrides(YAML::Load(ConfigToYaml(base)), "(resolved config)", overrides, check);
 }
 
 std::string ConfigToYaml(const Config& c) {
-  std::ostringstream o;
-  Line(o, 0, "task", c.task);
-  Line(o, 0, "seed", std::to_string(c.seed));
-  Line(o, 0, "threads", std::to_string(c.threads));
-  o << "env:\n";
-  Line(o, 2, "num_envs", std::to_string(c.env.num_envs));
-  Line(o, 2, "curriculum_env_steps", std::to_string(c.env.curriculum_env_steps));
-  o << "budget:\n";
-  Line(o, 2, "total_env_steps", std::to_string(c.budget.total_env_steps));
-  o << "  handoff:\n";
-  const HandoffConfig& h = c.budget.handoff;
-  Line(o, 4, "enabled", Bool(h.enabled));
-  Line(o, 4, "success_rate", Num(h.success_rate));
-  Line(o, 4, "eval_success_rate", Num(h.eval_success_rate));
-  Line(o, 4, "window", std::to_string(h.window));
-  Line(o, 4, "plateau_iterations", std::to_string(h.plateau_iterations));
-  Line(o, 4, "plateau_env_steps", std::to_string(h.plateau_env_steps));
-  Line(o, 4, "plateau_margin_se", Num(h.plateau_margin_se));
-  Line(o, 4, "plateau_min_success", Num(h.plateau_min_success));
-  Line(o, 4, "max_fraction", Num(h.max_fraction));
-  const PpoConfig& p = c.ppo;
-  o << "ppo:\n";
-  Line(o, 2, "steps_per_env", std::to_string(p.steps_per_env));
-  Line(o, 2, "learning_rate", Num(p.learning_rate));
-  Line(o, 2, "schedule", p.schedule);
-  Line(o, 2, "desired_kl", Num(p.desired_kl));
-  Line(o, 2, "gamma", Num(p.gamma));
-  Line(o, 2, "lam", Num(p.lam));
-  Line(o, 2, "clip", Num(p.clip));
-  Line(o, 2, "value_clip", Bool(p.value_clip));
-  Line(o, 2, "entropy_coef", Num(p.entropy_coef));
-  Line(o, 2, "entropy_decay_start", std::to_string(p.entropy_decay_start));
-  Line(o, 2, "entropy_decay_steps", std::to_string(p.entropy_decay_steps));
-  Line(o, 2, "entropy_coef_final", Num(p.entropy_coef_final));
-  Line(o, 2, "value_coef", Num(p.value_coef));
-  Line(o, 2, "epochs", std::to_string(p.epochs));
-  Line(o, 2, "minibatches", std::to_string(p.minibatches));
-  Line(o, 2, "max_grad_norm", Num(p.max_grad_norm));
-  Line(o, 2, "init_std", p.init_std.size() == 1 ? Num(p.init_std[0]) : List(p.init_std));
-  Line(o, 2, "noise_correlation", List(p.noise_correlation));
-  Line(o, 2, "normalize_observations", Bool(p.normalize_observations));
-  Line(o, 2, "obs_clip", Num(p.obs_clip));
-  Line(o, 2, "actor",
-       "{hidden: " + List(p.actor.hidden) + ", activation: " + p.actor.activation + "}");
-  Line(o, 2, "critic",
-       "{hidden: " + List(p.critic.hidden) + ", activation: " + p.critic.activation + "}");
-  Line(o, 2, "checkpoint_every", std::to_string(p.checkpoint_every));
-  Line(o, 2, "eval_every", std::to_string(p.eval_every));
-  Line(o, 2, "select", p.select);
-  const EsConfig& e = c.es;
-  o << "es:\n";
-  Line(o, 2, "method", e.method);
-  Line(o, 2, "beta", Num(e.beta));
-  Line(o, 2, "truncated_std", Num(e.truncated_std));
-  Line(o, 2, "sigma", Num(e.sigma));
-  Line(o, 2, "sigma_decay", Num(e.sigma_decay));
-  Line(o, 2, "sigma_min", Num(e.sigma_min));
-  Line(o, 2, "learning_rate", Num(e.learning_rate));
-  Line(o, 2, "learning_rate_schedule", e.learning_rate_schedule);
-  Line(o, 2, "optimizer", e.optimizer);
-  Line(o, 2, "weight_decay", Num(e.weight_decay));
-  Line(o, 2, "pairs", std::to_string(e.pairs));
-  Line(o, 2, "episodes_per_candidate", std::to_string(e.episodes_per_candidate));
-  Line(o, 2, "action_std", Num(e.action_std));
-  Line(o, 2, "gamma", Num(e.gamma));
-  Line(o, 2, "fitness", e.fitness);
-  Line(o, 2, "select", e.select);
-  Line(o, 2, "eval_every", std::to_string(e.eval_every));
-  Line(o, 2, "checkpoint_every", std::to_string(e.checkpoint_every));
-  o << "eval:\n";
-  Line(o, 2, "episodes", std::to_string(c.eval.episodes));
-  Line(o, 2, "seed", std::to_string(c.eval.seed));
-  return o.str();
+  std::ostringstream out;
+  WriteYaml(out, KeyTree(), "", 0, c);
+  return out.str();
 }
 
 nlohmann::json ConfigToJson(const Config& c) {
-  const auto net = [](const NetConfig& n) {
-    return nlohmann::json{{"hidden", n.hidden}, {"activation", n.activation}};
-  };
-  const HandoffConfig& h = c.budget.handoff;
-  const PpoConfig& p = c.ppo;
-  const EsConfig& e = c.es;
-  return {
-      {"task", c.task},
-      {"seed", c.seed},
-      {"threads", c.threads},
-      {"env", {{"num_envs", c.env.num_envs}, {"curriculum_env_steps", c.env.curriculum_env_steps}}},
-      {"budget",
-       {{"total_env_steps", c.budget.total_env_steps},
-        {"handoff",
-         {{"enabled", h.enabled},
-          {"success_rate", h.success_rate},
-          {"eval_success_rate", h.eval_success_rate},
-          {"window", h.window},
-          {"plateau_iterations", h.plateau_iterations},
-          {"plateau_env_steps", h.plateau_env_steps},
-          {"plateau_margin_se", h.plateau_margin_se},
-          {"plateau_min_success", h.plateau_min_success},
-          {"max_fraction", h.max_fraction}}}}},
-      {"ppo",
-       {{"steps_per_env", p.steps_per_env},
-        {"learning_rate", p.learning_rate},
-        {"schedule", p.schedule},
-        {"desired_kl", p.desired_kl},
-        {"gamma", p.gamma},
-        {"lam", p.lam},
-        {"clip", p.clip},
-        {"value_clip", p.value_clip},
-        {"entropy_coef", p.entropy_coef},
-        {"entropy_decay_start", p.entropy_decay_start},
-        {"entropy_decay_steps", p.entropy_decay_steps},
-        {"entropy_coef_final", p.entropy_coef_final},
-        {"value_coef", p.value_coef},
-        {"epochs", p.epochs},
-        {"minibatches", p.minibatches},
-        {"max_grad_norm", p.max_grad_norm},
-        {"init_std",
-         p.init_std.size() == 1 ? nlohmann::json(p.init_std[0]) : nlohmann::json(p.init_std)},
-        {"noise_correlation", p.noise_correlation},
-        {"normalize_observations", p.normalize_observations},
-        {"obs_clip", p.obs_clip},
-        {"actor", net(p.actor)},
-        {"critic", net(p.critic)},
-        {"checkpoint_every", p.checkpoint_every},
-        {"eval_every", p.eval_every},
-        {"select", p.select}}},
-      {"es",
-       {{"method", e.method},
-        {"beta", e.beta},
-        {"truncated_std", e.truncated_std},
-        {"sigma", e.sigma},
-        {"sigma_decay", e.sigma_decay},
-        {"sigma_min", e.sigma_min},
-        {"learning_rate", e.learning_rate},
-        {"learning_rate_schedule", e.learning_rate_schedule},
-        {"optimizer", e.optimizer},
-        {"weight_decay", e.weight_decay},
-        {"pairs", e.pairs},
-        {"episodes_per_candidate", e.episodes_per_candidate},
-        {"action_std", e.action_std},
-        {"gamma", e.gamma},
-        {"fitness", e.fitness},
-        {"select", e.select},
-        {"eval_every", e.eval_every},
-        {"checkpoint_every", e.checkpoint_every}}},
-      {"eval", {{"episodes", c.eval.episodes}, {"seed", c.eval.seed}}},
-  };
+  nlohmann::json j = nlohmann::json::object();
+  for (const Field& f : Fields()) {
+    std::string pointer = "/" + f.path;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    j[nlohmann::json::json_pointer(pointer)] = f.json(c);
+  }
+  return j;
 }
 
-Config ConfigFromJson(const nlohmann::json& j, const std::string& source) {
+Config ConfigFromJson(const nlohmann::json& j, const std::string& source,
+                      const ConfigCheck& check) {
   // JSON is YAML; doubles print in shortest round-trip form, so values come back exactly
-  return ParseConfig(j.dump(), source);
+  return ParseConfig(j.dump(), source, {}, check);
 }
 
 }  // namespace tdes

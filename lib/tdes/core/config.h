@@ -11,8 +11,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tdes {
@@ -156,20 +159,43 @@ inline bool CurriculumActive(const Config& c, std::int64_t env_steps) {
   return c.env.curriculum_env_steps > 0 && env_steps >= c.env.curriculum_env_steps;
 }
 
+// Where each key of a config being read came from, for checks that run after reading: Fail names
+// the key's file:line:column (or its --set override) like the reader's own messages.
+class ConfigSource {
+ public:
+  ConfigSource(std::string source, std::map<std::string, std::string> located)
+      : source_(std::move(source)), located_(std::move(located)) {}
+  // the file name (or the stand-in given to ParseConfig)
+  const std::string& source() const { return source_; }
+  // Throws UsageError("<where>: <path>: <what>"); a key absent from the source is named by the
+  // source alone.
+  [[noreturn]] void Fail(const std::string& path, const std::string& what) const;
+
+ private:
+  std::string source_;
+  std::map<std::string, std::string> located_;  // key path -> "file:line:column" or "--set ..."
+};
+
+// The checks a config needs beyond its own fields, run once the fields are read and checked
+// against each other. Core knows no task: the task-dependent checks (task name, action
+// dimension, curriculum) are CheckTaskConfig in env/task_config.h; {} runs none.
+using ConfigCheck = std::function<void(const Config&, const ConfigSource&)>;
+
 // Reads, overrides and validates a config file. Every failure is a UsageError naming
 // file:line:column and the key path (or the --set override).
-Config LoadConfig(const std::filesystem::path& file,
-                  const std::vector<std::string>& overrides = {});
+Config LoadConfig(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                  const ConfigCheck& check);
 // Same from YAML text; `source` stands for the file name in messages.
 Config ParseConfig(const std::string& yaml, const std::string& source,
-                   const std::vector<std::string>& overrides = {});
+                   const std::vector<std::string>& overrides, const ConfigCheck& check);
 // Applies overrides to an already resolved config (e.g. one read back from a checkpoint).
-Config OverrideConfig(const Config& base, const std::vector<std::string>& overrides);
+Config OverrideConfig(const Config& base, const std::vector<std::string>& overrides,
+                      const ConfigCheck& check);
 
 // The resolved config as YAML (every key, shortest round-trip doubles) and as JSON.
 std::string ConfigToYaml(const Config& c);
 nlohmann::json ConfigToJson(const Config& c);
 // Rebuilds a config from ConfigToJson's output, validating it like a file.
-Config ConfigFromJson(const nlohmann::json& j, const std::string& source);
+Config ConfigFromJson(const nlohmann::json& j, const std::string& source, const ConfigCheck& check);
 
 }  // namespace tdes

@@ -16,6 +16,7 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 
 namespace tdes {
 

@@ -1,4 +1,5 @@
-// rliable-grade statistics over a results table (tdes-eval stats).
+// rliable-grade statistics over a results table: the mathematics of tdes-eval stats (its JSON and
+// Markdown rendering: eval/stats_report.h; the command: eval/stats_command.h).
 //
 // Definitions follow rliable (Agarwal et al. 2021, google-research/rliable) and the SciPy/NumPy
 // functions it calls, so the point estimates are the numbers rliable would print:
@@ -28,7 +29,6 @@
 #pragma once
 
 #include <cstdint>
-#include <nlohmann/json_fwd.hpp>
 #include <span>
 #include <string>
 #include <vector>
@@ -118,22 +118,5 @@ MethodAggregate BootstrapAggregate(const TaskRuns& runs, const std::vector<std::
 
 // Validates options against the table (UsageError) and computes everything.
 StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options);
-
-// JSON with the keys docs/stats.md lists (per_task, aggregate, probability_of_improvement,
-// performance_profile, reps, seed, confidence) plus profile_reps, baseline, tasks, methods.
-nlohmann::ordered_json ToJson(const StatsReport& report);
-
-// The paper's tables: per-task mean +- std (Table 2 in the issues' numbering), aggregate IQM and
-// mean with CIs and P(improvement) (Table 3), then median, optimality gap and all computed pairs.
-std::string ToMarkdown(const StatsReport& report);
-
-// tdes-eval stats: reads the CSV, computes, prints the Markdown tables, writes the files.
-struct StatsCommand {
-  std::string results;
-  std::string json;
-  std::string markdown;
-  StatsOptions options;
-};
-int RunStatsCommand(const StatsCommand& command);
 
 }  // namespace tdes

@@ -12,10 +12,13 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 #include "tdes/core/run_folder.h"
 #include "tdes/env/registry.h"
+#include "tdes/env/task_config.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/selection.h"
+#include "tdes/exp/run_driver.h"
 #include "tdes/rl/ppo.h"
 
 namespace tdes {
@@ -112,203 +115,68 @@ RunFolderRequest TrainFolderRequest(const TrainOptions& o) {
   return r;
 }
 
-TrainResult RunTraining(const TrainOptions& o) {
-  const Config& cfg = o.config;
-  const RunFolderRequest folder_request = TrainFolderRequest(o);
-  CheckRunFolder(folder_request);
-  const fs::path ckpt_dir = o.out / "checkpoints";
-  const fs::path latest = ckpt_dir / "latest.ckpt";
+namespace {
 
-  // validate the budget before creating anything
-  HandoffTracker tracker(cfg.budget);
-  const std::int64_t batch = static_cast<std::int64_t>(cfg.env.num_envs) * cfg.ppo.steps_per_env;
+// the budget and the handoff criteria, before anything is created
+void CheckTrainBudget(const Config& cfg, const HandoffTracker& tracker, std::int64_t batch) {
   if (tracker.ppo_budget() < batch) {
     throw UsageError("budget.total_env_steps = " + std::to_string(cfg.budget.total_env_steps) +
                      " leaves PPO " + std::to_string(tracker.ppo_budget()) +
                      " env steps, less than one iteration (env.num_envs x ppo.steps_per_env = " +
                      std::to_string(batch) + ")");
   }
-  if (cfg.budget.handoff.enabled && cfg.budget.handoff.eval_success_rate > 0.0 &&
-      cfg.ppo.eval_every == 0) {
-    throw UsageError(
-        "budget.handoff.eval_success_rate = " + Fixed(cfg.budget.handoff.eval_success_rate, 3) +
-        " needs the periodic evaluation it reads: set ppo.eval_every > 0");
-  }
-  if (cfg.budget.handoff.enabled && cfg.budget.handoff.plateau_env_steps > 0 &&
-      cfg.ppo.eval_every == 0) {
-    throw UsageError("budget.handoff.plateau_env_steps = " +
-                     std::to_string(cfg.budget.handoff.plateau_env_steps) +
+  const HandoffConfig& h = cfg.budget.handoff;
+  if (h.enabled && h.eval_success_rate > 0.0 && cfg.ppo.eval_every == 0) {
+    throw UsageError("budget.handoff.eval_success_rate = " + Fixed(h.eval_success_rate, 3) +
                      " needs the periodic evaluation it reads: set ppo.eval_every > 0");
   }
-  Checkpoint resume_from;
-  if (o.resume) {
-    resume_from = LoadCheckpoint(latest, cfg.task);
-    RequireResumableBuild(resume_from, "--resume: " + latest.string());
-    if (resume_from.lineage.stage != "ppo") {
-      throw UsageError("--resume: " + latest.string() + " is a '" + resume_from.lineage.stage +
-                       "' checkpoint, not a PPO one: resume a tdes-refine run with tdes-refine");
-    }
-    const Config stored = ConfigFromJson(resume_from.config, latest.string() + " (stored config)");
-    const std::string diff = ResumeIncompatibility(stored, cfg);
-    if (!diff.empty()) {
-      throw UsageError("--resume: the config differs from the run's in '" + diff +
-                       "' (only budget.*, threads, es.*, eval.*, ppo.checkpoint_every, "
-                       "ppo.eval_every and ppo.select may change)");
-    }
-    // another thread count is fine: envs draw from their own streams and every reduction runs in
-    // a fixed chunk order, so results do not depend on it (test
-    // RunTraining.ThreadCountDoesNotChangeTheResult)
+  if (h.enabled && h.plateau_env_steps > 0 && cfg.ppo.eval_every == 0) {
+    throw UsageError("budget.handoff.plateau_env_steps = " + std::to_string(h.plateau_env_steps) +
+                     " needs the periodic evaluation it reads: set ppo.eval_every > 0");
   }
+}
 
-  // everything the run needs is built and validated before its folder is touched
-  PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
-  const bool select_best = cfg.ppo.select == "best_validation";
-  ValidationBest best;  // with select_best: the best periodic evaluation, saved as best.ckpt
-  MetricsPrefix metrics_prefix;
-  if (o.resume) {
-    trainer.Restore(resume_from);
-    if (resume_from.state.contains("handoff")) tracker.FromJson(resume_from.state["handoff"]);
-    if (select_best)
-      best = ValidationBest::FromJson(resume_from.state.value("select", json(nullptr)));
-    metrics_prefix =
-        ReadMetricsPrefix(o.out / "metrics.jsonl", "iteration", trainer.iteration() + 1);
+// the run's latest.ckpt, checked against the requested config
+Checkpoint LoadTrainResume(const fs::path& latest, const Config& cfg) {
+  Checkpoint c = LoadCheckpoint(latest, cfg.task);
+  RequireResumableBuild(c, "--resume: " + latest.string());
+  if (c.lineage.stage != "ppo") {
+    throw UsageError("--resume: " + latest.string() + " is a '" + c.lineage.stage +
+                     "' checkpoint, not a PPO one: resume a tdes-refine run with tdes-refine");
   }
-  // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
-  const TaskEntry& task = FindTask(cfg.task);
-  const SharedModel eval_model = cfg.ppo.eval_every > 0 ? LoadTaskModel(task) : nullptr;
-  EvalOptions eval_options = ValidationEvalOptions(cfg);
-  const auto evaluate = [&] {
-    eval_options.curriculum =
-        trainer.curriculum();  // the return of the reward a refiner would rank
-    return EvaluateMeanActions(task, eval_model, trainer.policy(), eval_options);
-  };
-
-  RunFolder folder(folder_request, cfg);
-  RunLogFile log_file(o.out / "train.log");
-  double wall_offset = 0.0;
-  if (o.resume) {
-    WriteFileAtomic(o.out / "metrics.jsonl", metrics_prefix.text);
-    wall_offset = metrics_prefix.wall_seconds;
-    spdlog::info("resumed {} at iteration {} ({} env steps)", latest.string(), trainer.iteration(),
-                 trainer.env_steps());
-  } else {
-    spdlog::info(
-        "training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env "
-        "steps",
-        cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
-        tracker.ppo_budget(), cfg.budget.total_env_steps);
+  const Config stored =
+      ConfigFromJson(c.config, latest.string() + " (stored config)", CheckTaskConfig);
+  const std::string diff = ResumeIncompatibility(stored, cfg);
+  if (!diff.empty()) {
+    throw UsageError("--resume: the config differs from the run's in '" + diff +
+                     "' (only budget.*, threads, es.*, eval.*, ppo.checkpoint_every, "
+                     "ppo.eval_every and ppo.select may change)");
   }
-  std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
-  if (!metrics) throw RuntimeError("cannot open " + (o.out / "metrics.jsonl").string());
-  folder.Started();
+  // another thread count is fine: envs draw from their own streams and every reduction runs in
+  // a fixed chunk order, so results do not depend on it (test
+  // RunTraining.ThreadCountDoesNotChangeTheResult)
+  return c;
+}
 
-  const auto save = [&](const fs::path& path) {
-    Checkpoint c;
-    trainer.WriteCheckpoint(c);
-    c.state["handoff"] = tracker.ToJson();
-    if (select_best) c.state["select"] = best.ToJson();
-    SaveCheckpoint(c, path);
-  };
-  // a run that starts from a trained policy (the PPO-only arm resuming at the handoff) lets that
-  // policy compete for selection, as ES's generation-0 center does
-  if (select_best && best.empty() && trainer.iteration() > 0) {
-    const EvalResult e = evaluate();
-    spdlog::info("iteration {} policy: eval success {} return {}", trainer.iteration(),
-                 Fixed(e.success_rate, 3), Fixed(e.mean_return, 3));
-    if (best.Offer(e.success_rate, e.mean_return, trainer.iteration()))
-      save(ckpt_dir / "best.ckpt");
-  }
+std::string ProgressMessage(const PpoIterationStats& s, const HandoffTracker& tracker, double rate,
+                            const std::string& eval_note) {
+  const double eta =
+      rate > 0.0 ? static_cast<double>(tracker.ppo_budget() - s.env_steps) / rate : NAN;
+  char msg[256];
+  std::snprintf(msg, sizeof(msg),
+                "it %lld  steps %lld/%lld  %.0f steps/s  return %s  success %s (rolling %s)  "
+                "lr %.2e  std %.3f  eta %s%s",
+                static_cast<long long>(s.iteration), static_cast<long long>(s.env_steps),
+                static_cast<long long>(tracker.ppo_budget()), rate, Fixed(s.mean_return, 3).c_str(),
+                Fixed(s.success_rate, 2).c_str(), Fixed(tracker.rolling_success(), 2).c_str(),
+                s.learning_rate, s.action_std, Duration(eta).c_str(), eval_note.c_str());
+  return msg;
+}
 
-  const auto start = Clock::now();
-  auto last_print = start;
-  const std::int64_t start_steps = trainer.env_steps();
-  TrainResult result;
-  StopReason reason = StopReason::kNone;
-  while ((reason = tracker.Check(trainer.env_steps(), batch)) == StopReason::kNone) {
-    const auto t_iter = Clock::now();
-    const PpoIterationStats s = trainer.Iterate();
-    tracker.Observe(trainer.last_episodes());
-    const double iter_seconds = std::chrono::duration<double>(Clock::now() - t_iter).count();
-    const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
-    json line = MetricsLine(s, tracker, wall);
-    line["steps_per_second"] = iter_seconds > 0.0 ? static_cast<double>(batch) / iter_seconds : 0.0;
-    line["iteration_seconds"] = iter_seconds;
-    std::string eval_note;
-    if (cfg.ppo.eval_every > 0 && s.iteration % cfg.ppo.eval_every == 0) {
-      const EvalResult e = evaluate();
-      line["eval_success"] = e.success_rate;
-      line["eval_return"] = e.mean_return;
-      line["eval_seconds"] = e.wall_seconds;
-      tracker.ObserveEval(e.success_rate, trainer.env_steps(), eval_options.episodes);
-      eval_note = "  eval " + Fixed(e.success_rate, 2);
-      if (select_best && best.Offer(e.success_rate, e.mean_return, s.iteration)) {
-        save(ckpt_dir / "best.ckpt");
-      }
-    }
-    metrics << line.dump() << "\n";
-    metrics.flush();
-    if (!metrics) {
-      throw RuntimeError("cannot write " + (o.out / "metrics.jsonl").string() + ": " +
-                         std::strerror(errno));
-    }
-
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    const double rate =
-        elapsed > 0.0 ? static_cast<double>(trainer.env_steps() - start_steps) / elapsed : 0.0;
-    const double eta =
-        rate > 0.0 ? static_cast<double>(tracker.ppo_budget() - trainer.env_steps()) / rate : NAN;
-    char msg[256];
-    std::snprintf(msg, sizeof(msg),
-                  "it %lld  steps %lld/%lld  %.0f steps/s  return %s  success %s (rolling %s)  "
-                  "lr %.2e  std %.3f  eta %s%s",
-                  static_cast<long long>(s.iteration), static_cast<long long>(s.env_steps),
-                  static_cast<long long>(tracker.ppo_budget()), rate,
-                  Fixed(s.mean_return, 3).c_str(), Fixed(s.success_rate, 2).c_str(),
-                  Fixed(tracker.rolling_success(), 2).c_str(), s.learning_rate, s.action_std,
-                  Duration(eta).c_str(), eval_note.c_str());
-    if (o.progress_line) {
-      std::fprintf(stdout, "\r%-150s", msg);
-      std::fflush(stdout);
-    } else if (std::chrono::duration<double>(Clock::now() - last_print).count() >=
-                   o.log_every_seconds ||
-               s.iteration == 1 || !eval_note.empty()) {
-      spdlog::info("{}", msg);
-      last_print = Clock::now();
-    }
-
-    const bool due = cfg.ppo.checkpoint_every > 0 && s.iteration % cfg.ppo.checkpoint_every == 0;
-    const bool stop = o.stop_requested && o.stop_requested();
-    if (due || stop) save(latest);
-    if (stop) {
-      if (o.progress_line) std::fprintf(stdout, "\n");
-      spdlog::warn("interrupted after iteration {}: wrote {}", s.iteration, latest.string());
-      result.interrupted = true;
-      result.iterations = trainer.iteration();
-      result.ppo_env_steps = trainer.env_steps();
-      result.rolling_success = tracker.rolling_success();
-      result.checkpoint = latest;
-      return result;
-    }
-  }
-  if (o.progress_line) std::fprintf(stdout, "\n");
-
-  save(latest);
-  // final.ckpt: the last iterate, or with ppo.select = best_validation the best evaluated one
-  const bool selected = select_best && !best.empty();
-  fs::copy_file(selected ? ckpt_dir / "best.ckpt" : latest, ckpt_dir / "final.ckpt",
-                fs::copy_options::overwrite_existing);
-  result.checkpoint = ckpt_dir / "final.ckpt";
-  if (IsHandoff(reason)) {
-    fs::copy_file(latest, ckpt_dir / "handoff.ckpt", fs::copy_options::overwrite_existing);
-    result.checkpoint = ckpt_dir / "handoff.ckpt";
-  }
-  result.reason = reason;
-  result.iterations = trainer.iteration();
-  result.ppo_env_steps = trainer.env_steps();
-  result.rolling_success = tracker.rolling_success();
-
-  const double wall = wall_offset + std::chrono::duration<double>(Clock::now() - start).count();
-  const json summary = {
+json TrainSummary(const Config& cfg, const HandoffTracker& tracker, const TrainResult& result,
+                  const ValidationBest* selected, double wall, const fs::path& out) {
+  const StopReason reason = result.reason;
+  return {
       {"task", cfg.task},
       {"seed", cfg.seed},
       {"method", "ppo"},
@@ -327,14 +195,172 @@ TrainResult RunTraining(const TrainOptions& o) {
       {"eval_success", tracker.eval_success()},
       {"select",
        {{"rule", cfg.ppo.select},
-        {"iteration", selected ? json(best.at()) : json(trainer.iteration())},
-        {"validation_success", selected ? json(best.success()) : json(nullptr)}}},
+        {"iteration", selected ? json(selected->at()) : json(result.iterations)},
+        {"validation_success", selected ? json(selected->success()) : json(nullptr)}}},
       {"window_episodes", tracker.window_fill()},
       {"wall_seconds", wall},
-      {"checkpoint", fs::relative(result.checkpoint, o.out).string()},
+      {"checkpoint", fs::relative(result.checkpoint, out).string()},
       {"source_revision", TDES_SOURCE_REVISION},
   };
-  WriteFileAtomic(o.out / "summary.json", summary.dump(2) + "\n");
+}
+
+// A PPO run between its setup and its summary: the trainer, the handoff tracker, the periodic
+// evaluations and the selection of the best one.
+class TrainingRun {
+ public:
+  TrainingRun(const Config& cfg, HandoffTracker& tracker, PpoTrainer& trainer, RunDriver& driver)
+      : cfg_(cfg),
+        tracker_(tracker),
+        trainer_(trainer),
+        driver_(driver),
+        select_best_(cfg_.ppo.select == "best_validation"),
+        task_(FindTask(cfg_.task)),
+        eval_model_(cfg_.ppo.eval_every > 0 ? LoadTaskModel(task_) : nullptr),
+        eval_options_(ValidationEvalOptions(cfg_)) {}
+
+  void Restore(const Checkpoint& c) {
+    trainer_.Restore(c);
+    if (c.state.contains("handoff")) tracker_.FromJson(c.state["handoff"]);
+    if (select_best_) best_ = ValidationBest::FromJson(c.state.value("select", json(nullptr)));
+  }
+
+  void Save(const fs::path& path) {
+    Checkpoint c;
+    trainer_.WriteCheckpoint(c);
+    c.state["handoff"] = tracker_.ToJson();
+    if (select_best_) c.state["select"] = best_.ToJson();
+    SaveCheckpoint(c, path);
+  }
+
+  // periodic mean-action evaluation on the validation episodes: in metrics.jsonl, never counted
+  EvalResult Evaluate() {
+    eval_options_.curriculum = trainer_.curriculum();  // the reward a refiner would rank
+    return EvaluateMeanActions(task_, eval_model_, trainer_.policy(), eval_options_);
+  }
+
+  // a run that starts from a trained policy (the PPO-only arm resuming at the handoff) lets that
+  // policy compete for selection, as ES's generation-0 center does
+  void OfferStartingPolicy() {
+    if (!select_best_ || !best_.empty() || trainer_.iteration() == 0) return;
+    const EvalResult e = Evaluate();
+    spdlog::info("iteration {} policy: eval success {} return {}", trainer_.iteration(),
+                 Fixed(e.success_rate, 3), Fixed(e.mean_return, 3));
+    if (best_.Offer(e.success_rate, e.mean_return, trainer_.iteration())) Save(driver_.best());
+  }
+
+  // one PPO iteration with its metrics line, progress and checkpoint; false: stop requested
+  bool Iterate(std::int64_t batch, std::int64_t start_steps) {
+    const auto t_iter = Clock::now();
+    const PpoIterationStats s = trainer_.Iterate();
+    tracker_.Observe(trainer_.last_episodes());
+    const double iter_seconds = std::chrono::duration<double>(Clock::now() - t_iter).count();
+    json line = MetricsLine(s, tracker_, driver_.wall_seconds());
+    line["steps_per_second"] = iter_seconds > 0.0 ? static_cast<double>(batch) / iter_seconds : 0.0;
+    line["iteration_seconds"] = iter_seconds;
+    std::string eval_note;
+    if (cfg_.ppo.eval_every > 0 && s.iteration % cfg_.ppo.eval_every == 0) {
+      const EvalResult e = Evaluate();
+      line["eval_success"] = e.success_rate;
+      line["eval_return"] = e.mean_return;
+      line["eval_seconds"] = e.wall_seconds;
+      tracker_.ObserveEval(e.success_rate, trainer_.env_steps(), eval_options_.episodes);
+      eval_note = "  eval " + Fixed(e.success_rate, 2);
+      if (select_best_ && best_.Offer(e.success_rate, e.mean_return, s.iteration)) {
+        Save(driver_.best());
+      }
+    }
+    driver_.WriteMetrics(line);
+    const double elapsed = driver_.elapsed_seconds();
+    const double rate =
+        elapsed > 0.0 ? static_cast<double>(trainer_.env_steps() - start_steps) / elapsed : 0.0;
+    driver_.Progress(ProgressMessage(s, tracker_, rate, eval_note),
+                     s.iteration == 1 || !eval_note.empty());
+    const bool due = cfg_.ppo.checkpoint_every > 0 && s.iteration % cfg_.ppo.checkpoint_every == 0;
+    const bool stop = driver_.StopRequested();
+    if (due || stop) Save(driver_.latest());
+    return !stop;
+  }
+
+  // with ppo.select = best_validation and an evaluation made: the best one
+  const ValidationBest* selected() const {
+    return select_best_ && !best_.empty() ? &best_ : nullptr;
+  }
+
+ private:
+  const Config& cfg_;
+  HandoffTracker& tracker_;
+  PpoTrainer& trainer_;
+  RunDriver& driver_;
+  const bool select_best_;
+  ValidationBest best_;  // with select_best_: the best periodic evaluation, saved as best.ckpt
+  const TaskEntry& task_;
+  const SharedModel eval_model_;
+  EvalOptions eval_options_;
+};
+
+}  // namespace
+
+TrainResult RunTraining(const TrainOptions& o) {
+  const Config& cfg = o.config;
+  RunDriver driver({TrainFolderRequest(o), "train.log", "iteration", o.stop_requested,
+                    o.progress_line, o.log_every_seconds, true});
+  CheckRunFolder(TrainFolderRequest(o));
+  HandoffTracker tracker(cfg.budget);
+  const std::int64_t batch = static_cast<std::int64_t>(cfg.env.num_envs) * cfg.ppo.steps_per_env;
+  CheckTrainBudget(cfg, tracker, batch);
+  const Checkpoint resume_from = o.resume ? LoadTrainResume(driver.latest(), cfg) : Checkpoint{};
+
+  // everything the run needs is built and validated before its folder is touched
+  PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
+  TrainingRun run(cfg, tracker, trainer, driver);
+  if (o.resume) {
+    run.Restore(resume_from);
+    driver.ReadResumedMetrics(trainer.iteration() + 1);
+  }
+  driver.Open(cfg);
+  if (o.resume) {
+    spdlog::info("resumed {} at iteration {} ({} env steps)", driver.latest().string(),
+                 trainer.iteration(), trainer.env_steps());
+  } else {
+    spdlog::info(
+        "training {} seed {} in {}: {} envs x {} steps per iteration, PPO budget {} of {} env "
+        "steps",
+        cfg.task, cfg.seed, o.out.string(), cfg.env.num_envs, cfg.ppo.steps_per_env,
+        tracker.ppo_budget(), cfg.budget.total_env_steps);
+  }
+  run.OfferStartingPolicy();
+
+  driver.StartClock();
+  const std::int64_t start_steps = trainer.env_steps();
+  TrainResult result;
+  StopReason reason = StopReason::kNone;
+  while ((reason = tracker.Check(trainer.env_steps(), batch)) == StopReason::kNone) {
+    if (!run.Iterate(batch, start_steps)) {
+      driver.EndProgress();
+      driver.LogInterrupted(trainer.iteration());
+      result.interrupted = true;
+      result.iterations = trainer.iteration();
+      result.ppo_env_steps = trainer.env_steps();
+      result.rolling_success = tracker.rolling_success();
+      result.checkpoint = driver.latest();
+      return result;
+    }
+  }
+  driver.EndProgress();
+
+  run.Save(driver.latest());
+  // final.ckpt: the last iterate, or with ppo.select = best_validation the best evaluated one
+  result.checkpoint = driver.WriteFinal(run.selected() != nullptr);
+  if (IsHandoff(reason)) {
+    result.checkpoint = driver.checkpoint("handoff.ckpt");
+    fs::copy_file(driver.latest(), result.checkpoint, fs::copy_options::overwrite_existing);
+  }
+  result.reason = reason;
+  result.iterations = trainer.iteration();
+  result.ppo_env_steps = trainer.env_steps();
+  result.rolling_success = tracker.rolling_success();
+  driver.WriteSummary(
+      TrainSummary(cfg, tracker, result, run.selected(), driver.wall_seconds(), o.out));
   spdlog::info("PPO stopped ({}) after {} iterations, {} env steps, rolling success {}: {}",
                StopReasonName(reason), result.iterations, result.ppo_env_steps,
                Fixed(result.rolling_success, 3), result.checkpoint.string());

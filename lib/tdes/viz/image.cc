@@ -6,10 +6,10 @@
 #include <array>
 #include <charconv>
 #include <cstdio>
-#include <fstream>
 #include <system_error>
 
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 
 namespace tdes {
 
@@ -112,18 +112,7 @@ void WritePng(const std::filesystem::path& path, const Image& image) {
   PutChunk(png, "IDAT", packed);
   PutChunk(png, "IEND", {});
 
-  const std::filesystem::path tmp = TemporarySibling(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw RuntimeError("cannot write " + path.string());
-    }
-  }
-  std::filesystem::rename(tmp, path);
+  WriteFileAtomic(path, std::string(png.begin(), png.end()));
 }
 
 }  // namespace tdes

@@ -37,7 +37,7 @@ void CheckWritableOutput(const std::filesystem::path& path);
 // left at `path`).
 std::filesystem::path TemporarySibling(const std::filesystem::path& path);
 
-// Writes the image as an 8-bit RGB PNG, atomically (temporary file, then rename); throws
+// Writes the image as an 8-bit RGB PNG, atomically (WriteFileAtomic); throws
 // UsageError for an unwritable path and RuntimeError for a failed write.
 void WritePng(const std::filesystem::path& path, const Image& image);
 

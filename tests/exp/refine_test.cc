@@ -1,4 +1,4 @@
-#include "tdes/es/refine_run.h"
+#include "tdes/exp/refine.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,6 +12,7 @@
 
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/error.h"
+#include "tdes/env/task_config.h"
 #include "tdes/exp/train.h"
 
 namespace tdes {
@@ -33,7 +34,7 @@ std::string Bytes(const fs::path& p) {
 
 // a tiny reach PPO run (6 iterations) and room for a few ES generations of 2 pairs
 Config Tiny() {
-  Config c = ParseConfig("task: reach\n", "test");
+  Config c = ParseConfig("task: reach\n", "test", {}, CheckTaskConfig);
   c.threads = 2;
   c.seed = 3;
   c.env.num_envs = 8;

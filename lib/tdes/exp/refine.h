@@ -1,5 +1,4 @@
-// tdes-refine's library entry points: an ES refinement run from a PPO (or refined) checkpoint,
-// the estimator-variance diagnostic and noise sampling.
+// tdes-refine's library entry point: an ES refinement run from a PPO (or refined) checkpoint.
 //
 // Run folder (same rules as tdes-train): config.yaml (resolved), metrics.jsonl (one object per
 // generation), refine.log, summary.json, checkpoints/latest.ckpt (every es.eval_every
@@ -23,16 +22,13 @@
 // center and writes every file, the stop decision is broadcast from rank 0.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <nlohmann/json.hpp>
-#include <string>
 
-#include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"
 #include "tdes/es/communicator.h"
-#include "tdes/es/refiner.h"
 
 namespace tdes {
 
@@ -57,23 +53,6 @@ struct RefineResult {
   std::filesystem::path checkpoint;
 };
 
-// The law parameters of a config (es.beta, es.truncated_std).
-LawParams LawParamsFromConfig(const Config& config);
-// The refiner settings of a config (law, schedule, optimizer, pairs, threads, seed).
-RefinerOptions RefinerOptionsFromConfig(const Config& config);
-// UsageError when the checkpoint is for another task or has other network shapes than the
-// config's ppo.actor.
-void CheckCheckpointMatchesConfig(const Checkpoint& ckpt, const Config& config,
-                                  const std::string& source);
-
 RefineResult RunRefinement(const RefineOptions& options);
-
-// K independent gradient estimates per law at the checkpoint's parameters (estimate k of every
-// law uses the episodes of generation k); the JSON of docs/stats.md ("The variance diagnostic").
-nlohmann::json DiagnoseVariance(const Config& config, const Checkpoint& ckpt,
-                                const std::string& checkpoint_name, int estimates);
-
-// n draws of sigma * u from the config's law (pair 0, generation 0, coordinates 0..n-1).
-std::vector<double> SampleNoise(const Config& config, std::int64_t n);
 
 }  // namespace tdes

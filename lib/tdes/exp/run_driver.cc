@@ -1,0 +1,93 @@
+#include "tdes/exp/run_driver.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "tdes/core/error.h"
+#include "tdes/core/files.h"
+
+namespace tdes {
+
+namespace fs = std::filesystem;
+
+RunDriver::RunDriver(RunDriverOptions options) : options_(std::move(options)) {}
+
+void RunDriver::ReadResumedMetrics(std::int64_t end) {
+  if (options_.root && options_.folder.resume) {
+    resumed_ = ReadMetricsPrefix(out() / "metrics.jsonl", options_.metrics_key, end);
+  }
+}
+
+void RunDriver::Open(const Config& config) {
+  if (!options_.root) return;
+  folder_.emplace(options_.folder, config);
+  log_file_ = std::make_unique<RunLogFile>(out() / options_.log_name);
+  if (options_.folder.resume) WriteFileAtomic(out() / "metrics.jsonl", resumed_.text);
+  metrics_.open(out() / "metrics.jsonl", std::ios::app);
+  if (!metrics_) throw RuntimeError("cannot open " + (out() / "metrics.jsonl").string());
+  folder_->Started();
+}
+
+void RunDriver::StartClock() {
+  start_ = Clock::now();
+  last_print_ = start_;
+}
+
+double RunDriver::elapsed_seconds() const {
+  return std::chrono::duration<double>(Clock::now() - start_).count();
+}
+
+double RunDriver::wall_seconds() const { return resumed_.wall_seconds + elapsed_seconds(); }
+
+void RunDriver::WriteMetrics(const nlohmann::json& line) {
+  if (!options_.root) return;
+  metrics_ << line.dump() << "\n";
+  metrics_.flush();
+  if (!metrics_) {
+    throw RuntimeError("cannot write " + (out() / "metrics.jsonl").string() + ": " +
+                       std::strerror(errno));
+  }
+}
+
+void RunDriver::Progress(const std::string& msg, bool always) {
+  if (!options_.root) return;
+  if (options_.progress_line) {
+    std::fprintf(stdout, "\r%-150s", msg.c_str());
+    std::fflush(stdout);
+  } else if (std::chrono::duration<double>(Clock::now() - last_print_).count() >=
+                 options_.log_every_seconds ||
+             always) {
+    spdlog::info("{}", msg);
+    last_print_ = Clock::now();
+  }
+}
+
+void RunDriver::EndProgress() {
+  if (options_.root && options_.progress_line) std::fprintf(stdout, "\n");
+}
+
+bool RunDriver::StopRequested() const {
+  return options_.root && options_.stop_requested && options_.stop_requested();
+}
+
+void RunDriver::LogInterrupted(std::int64_t at) const {
+  if (!options_.root) return;
+  spdlog::warn("interrupted after {} {}: wrote {}", options_.metrics_key, at, latest().string());
+}
+
+fs::path RunDriver::WriteFinal(bool selected) const {
+  const fs::path final_ckpt = checkpoint("final.ckpt");
+  if (options_.root) {
+    fs::copy_file(selected ? best() : latest(), final_ckpt, fs::copy_options::overwrite_existing);
+  }
+  return final_ckpt;
+}
+
+void RunDriver::WriteSummary(const nlohmann::json& summary) const {
+  if (options_.root) WriteFileAtomic(out() / "summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace tdes

@@ -1,0 +1,81 @@
+// The part of a run that tdes-train and tdes-refine share: the run folder and its log,
+// metrics.jsonl (cut back to the checkpoint on resume), the wall clock across resumes, the
+// progress line, the stop request, final.ckpt and summary.json. The stage (PPO iterations, ES
+// generations) drives it and writes its own checkpoints. A driver with root = false (an MPI rank
+// other than 0) touches no file and prints nothing.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "tdes/core/config.h"
+#include "tdes/core/run_folder.h"
+
+namespace tdes {
+
+struct RunDriverOptions {
+  RunFolderRequest folder;
+  std::string log_name;     // "train.log", "refine.log"
+  std::string metrics_key;  // the integer key of a metrics line: "iteration", "generation"
+  std::function<bool()> stop_requested;
+  bool progress_line = false;       // live \r line (a terminal) instead of periodic log lines
+  double log_every_seconds = 10.0;  // plain progress lines
+  bool root = true;
+};
+
+class RunDriver {
+ public:
+  explicit RunDriver(RunDriverOptions options);
+
+  const std::filesystem::path& out() const { return options_.folder.out; }
+  std::filesystem::path checkpoint(const std::string& name) const {
+    return out() / "checkpoints" / name;
+  }
+  std::filesystem::path latest() const { return checkpoint("latest.ckpt"); }
+  std::filesystem::path best() const { return checkpoint("best.ckpt"); }
+
+  // On resume, before anything is touched: reads the metrics lines whose key is below `end`
+  // (ReadMetricsPrefix), which Open writes back.
+  void ReadResumedMetrics(std::int64_t end);
+  // Every input has validated: takes the folder (RunFolder), mirrors the log into it, rewrites the
+  // resumed metrics, opens metrics.jsonl for appending and marks the run started.
+  void Open(const Config& config);
+  // Starts the clock of wall_seconds and of the progress rate.
+  void StartClock();
+  // seconds since StartClock, plus those of the resumed metrics
+  double wall_seconds() const;
+  double elapsed_seconds() const;
+
+  void WriteMetrics(const nlohmann::json& line);
+  // Rewrites the progress line, or logs msg every log_every_seconds and whenever `always`.
+  void Progress(const std::string& msg, bool always);
+  // Ends a progress line (a newline) before other output.
+  void EndProgress();
+  // options.stop_requested on the root, false elsewhere
+  bool StopRequested() const;
+  // Logs the stop after `at` (an iteration or generation) with the checkpoint written.
+  void LogInterrupted(std::int64_t at) const;
+  // final.ckpt: a copy of best.ckpt when `selected`, else of latest.ckpt; returns its path.
+  std::filesystem::path WriteFinal(bool selected) const;
+  void WriteSummary(const nlohmann::json& summary) const;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  RunDriverOptions options_;
+  MetricsPrefix resumed_;
+  std::optional<RunFolder> folder_;
+  std::unique_ptr<RunLogFile> log_file_;
+  std::ofstream metrics_;
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_print_ = start_;
+};
+
+}  // namespace tdes
