@@ -36,6 +36,38 @@ struct MpiSession {
 };
 #endif
 
+// --sample-noise: the law and sigma come from the config (or the defaults): the task does not
+// matter
+int PrintNoise(const std::string& config_file, const std::vector<std::string>& sets, std::int64_t n,
+               bool print) {
+  const tdes::Config cfg =
+      config_file.empty()
+          ? tdes::ParseConfig("task: reach\n", "<defaults>", sets, tdes::CheckTaskConfig)
+          : tdes::LoadConfig(config_file, sets, tdes::CheckTaskConfig);
+  const std::vector<double> draws = tdes::SampleNoise(cfg, n);
+  if (print) {
+    for (double x : draws) std::printf("%.17g\n", x);
+  }
+  return 0;
+}
+
+// --diagnose-variance: the JSON to json_out, or stdout
+int WriteVarianceDiagnostic(const tdes::Config& cfg, const std::string& from, int estimates,
+                            const std::string& json_out) {
+  if (from.empty()) throw tdes::UsageError("--diagnose-variance needs --from CKPT");
+  if (!std::filesystem::exists(from)) {
+    throw tdes::UsageError("--from: " + from + " does not exist");
+  }
+  const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(from, cfg.task);
+  const auto j = tdes::DiagnoseVariance(cfg, ckpt, from, estimates);
+  if (json_out.empty()) {
+    std::printf("%s\n", j.dump(1).c_str());
+  } else {
+    tdes::WriteFileAtomic(json_out, j.dump(1) + "\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,34 +102,12 @@ int main(int argc, char** argv) {
     const std::vector<std::string> sets = cli.Overrides();
 
     if (noise_opt->count() > 0) {
-      // the law and sigma come from the config (or the defaults): the task does not matter
-      const tdes::Config cfg =
-          cli.config_file.empty()
-              ? tdes::ParseConfig("task: reach\n", "<defaults>", sets, tdes::CheckTaskConfig)
-              : tdes::LoadConfig(cli.config_file, sets, tdes::CheckTaskConfig);
-      const std::vector<double> draws = tdes::SampleNoise(cfg, sample_noise);
-      if (comm == nullptr || comm->rank() == 0) {
-        for (double x : draws) std::printf("%.17g\n", x);
-      }
-      return 0;
+      return PrintNoise(cli.config_file, sets, sample_noise, comm == nullptr || comm->rank() == 0);
     }
 
     const tdes::Config cfg = tdes::LoadConfig(cli.ConfigFile(), sets, tdes::CheckTaskConfig);
 
-    if (diag_opt->count() > 0) {
-      if (from.empty()) throw tdes::UsageError("--diagnose-variance needs --from CKPT");
-      if (!std::filesystem::exists(from)) {
-        throw tdes::UsageError("--from: " + from + " does not exist");
-      }
-      const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(from, cfg.task);
-      const auto j = tdes::DiagnoseVariance(cfg, ckpt, from, diagnose);
-      if (json_out.empty()) {
-        std::printf("%s\n", j.dump(1).c_str());
-      } else {
-        tdes::WriteFileAtomic(json_out, j.dump(1) + "\n");
-      }
-      return 0;
-    }
+    if (diag_opt->count() > 0) return WriteVarianceDiagnostic(cfg, from, diagnose, json_out);
 
     tdes::RefineOptions options;
     options.config = cfg;

@@ -146,6 +146,41 @@ TEST(RunRefinement, SelectionSurvivesResume) {
   EXPECT_EQ(Actor(parts / "checkpoints/final.ckpt"), Actor(from));
 }
 
+// the ES Adam moments live in the checkpoint's optimizer block: a resumed Adam run ends where an
+// uninterrupted one does, and so does one resumed from a file that also holds them in
+// state.es.optimizer
+TEST(RunRefinement, AdamResumesBitIdenticallyFromTheOptimizerBlock) {
+  Config c = Tiny();
+  c.es.optimizer = "adam";
+  const fs::path from = Pretrain("pre_adam");
+  const fs::path whole = Fresh("es_adam_whole");
+  RefineOptions w = OneGeneration(c, from, whole);
+  w.stop_requested = nullptr;
+  RunRefinement(w);
+  for (const bool with_state_copy : {false, true}) {
+    const fs::path parts = Fresh(with_state_copy ? "es_adam_copy" : "es_adam_parts");
+    ASSERT_TRUE(RunRefinement(OneGeneration(c, from, parts)).interrupted);
+    const fs::path latest = parts / "checkpoints/latest.ckpt";
+    Checkpoint ck = LoadCheckpoint(latest);
+    ASSERT_EQ(ck.optimizer.kind, "adam");
+    ASSERT_FALSE(ck.optimizer.m.empty());
+    EXPECT_FALSE(ck.state["es"].contains("optimizer"));
+    if (with_state_copy) {
+      ck.state["es"]["optimizer"] = {{"t", ck.optimizer.steps},
+                                     {"m", ToBinary(ck.optimizer.m)},
+                                     {"v", ToBinary(ck.optimizer.v)}};
+      ck.optimizer.m.assign(ck.optimizer.m.size(), 0.0);  // the copy in state.es wins
+      SaveCheckpoint(ck, latest);
+    }
+    RefineOptions rest = OneGeneration(c, from, parts);
+    rest.resume = true;
+    rest.stop_requested = nullptr;
+    RunRefinement(rest);
+    EXPECT_EQ(Actor(parts / "checkpoints/final.ckpt"), Actor(whole / "checkpoints/final.ckpt"))
+        << with_state_copy;
+  }
+}
+
 TEST(RunRefinement, ResumeRefusesACheckpointOfAnotherInstructionSet) {
   const fs::path es = Fresh("es");
   RefineOptions r = OneGeneration(Tiny(), Pretrain("pre"), es);

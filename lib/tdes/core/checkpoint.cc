@@ -270,8 +270,10 @@ json CheckpointToJson(const Checkpoint& c) {
   return j;
 }
 
-Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
-  const Reader r(source);
+namespace {
+
+// format, version and checksum
+void CheckDocument(const Reader& r, const json& j, const std::string& source) {
   if (!j.is_object())
     throw UsageError(source + ": not a tdes checkpoint (the document is not a map)");
   if (!j.contains("format") || j["format"] != kCheckpointFormat) {
@@ -288,8 +290,10 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   if (!sum.is_number_unsigned() || sum.get<std::uint64_t>() != DocumentChecksum(j)) {
     throw UsageError(source + ": checkpoint checksum mismatch (the file is corrupted)");
   }
+}
 
-  Checkpoint c;
+// task, actor, critic and log-std
+void ReadPolicyParts(const Reader& r, const json& j, Checkpoint& c) {
   const json& task = r.At(j, "task", "");
   c.task = r.Str(task, "name", "task");
   c.obs_dim = static_cast<int>(r.Int(task, "obs_dim", "task"));
@@ -310,7 +314,9 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
     r.Fail("critic.sizes", "does not map obs_dim " + std::to_string(c.obs_dim) + " to 1");
   }
   c.log_std = r.Array(j, "log_std", "", c.action_dim);
+}
 
+void ReadNormalizer(const Reader& r, const json& j, Checkpoint& c) {
   const json& norm = r.At(j, "normalizer", "");
   c.normalizer.enabled = r.Bool(norm, "enabled", "normalizer");
   c.normalizer.frozen = r.Bool(norm, "frozen", "normalizer");
@@ -321,7 +327,10 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   for (double v : c.normalizer.var) {
     if (v < 0.0) r.Fail("normalizer.var", "holds a negative variance");
   }
+}
 
+// optimizer, schedule and env steps
+void ReadTraining(const Reader& r, const json& j, Checkpoint& c) {
   const json& opt = r.At(j, "optimizer", "");
   c.optimizer.kind = r.Str(opt, "kind", "optimizer");
   c.optimizer.steps = r.Int(opt, "steps", "optimizer");
@@ -339,7 +348,9 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   const json& steps = r.At(j, "env_steps", "");
   c.env_steps.ppo = r.Int(steps, "ppo", "env_steps");
   c.env_steps.es = r.Int(steps, "es", "env_steps");
+}
 
+void ReadRngs(const Reader& r, const json& j, const std::string& source, Checkpoint& c) {
   const json& rngs = r.At(j, "rngs", "");
   if (!rngs.is_object()) r.Fail("rngs", "is not a map");
   for (auto it = rngs.begin(); it != rngs.end(); ++it) {
@@ -349,6 +360,18 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
       throw UsageError(source + ": checkpoint field " + e.what());
     }
   }
+}
+
+}  // namespace
+
+Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
+  const Reader r(source);
+  CheckDocument(r, j, source);
+  Checkpoint c;
+  ReadPolicyParts(r, j, c);
+  ReadNormalizer(r, j, c);
+  ReadTraining(r, j, c);
+  ReadRngs(r, j, source, c);
   c.config = r.At(j, "config", "");
   if (!c.config.is_object()) r.Fail("config", "is not a map");
   c.source_revision = r.Str(j, "source_revision", "");
@@ -360,48 +383,6 @@ Checkpoint CheckpointFromJson(const json& j, const std::string& source) {
   c.state = r.At(j, "state", "");
   if (!c.state.is_object()) r.Fail("state", "is not a map");
   return c;
-}
-
-// on any failure (a full disk, a file-size limit) the temp file is removed and the previous file
-// at path is left as it was
-void WriteFileAtomic(const std::filesystem::path& path, const std::string& bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw RuntimeError("cannot write " + path.string() + ": " + std::strerror(errno));
-  // on any failure the temp file goes and the previous file stays as it was
-  const auto fail = [&](const std::string& what, int err) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw RuntimeError("cannot " + what + " " + path.string() + ": " + std::strerror(err));
-  };
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("write", errno);
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) fail("flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw RuntimeError("cannot flush " + path.string() + ": " + std::strerror(err));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw RuntimeError("cannot rename " + tmp.string() + " to " + path.string() + ": " +
-                       std::strerror(err));
-  }
-  // make the rename itself durable
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
 }
 
 void SaveCheckpoint(const Checkpoint& c, const std::filesystem::path& path) {

@@ -81,16 +81,11 @@ std::size_t IndexOf(std::vector<std::string>& names, const std::string& name) {
   return names.size() - 1;
 }
 
-}  // namespace
+using Lines = std::vector<std::pair<int, std::string_view>>;  // 1-based number, text
 
-ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
-  ResultsTable table;
-  table.source = source;
-  // a UTF-8 byte-order mark (what spreadsheet programs write) is not part of the first column
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-
-  // split into physical lines, remembering 1-based line numbers
-  std::vector<std::pair<int, std::string_view>> lines;
+// the non-empty physical lines, with their line numbers
+Lines NonEmptyLines(std::string_view text) {
+  Lines lines;
   int lineno = 0;
   for (std::size_t start = 0; start <= text.size();) {
     std::size_t end = text.find('\n', start);
@@ -100,13 +95,12 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     if (!line.empty()) lines.emplace_back(lineno, line);
     start = end + 1;
   }
-  if (lines.empty()) {
-    throw UsageError(source + ": empty file (expected a header task,method,seed,success_rate)");
-  }
+  return lines;
+}
 
-  // header: locate the four required columns
-  const int header_line = lines.front().first;
-  const std::vector<std::string> header = SplitLine(lines.front().second, source, header_line);
+// the header's columns of the four required fields
+std::array<std::size_t, 4> RequiredColumns(const std::vector<std::string>& header,
+                                           const std::string& source, int header_line) {
   std::array<std::size_t, 4> col{};
   for (std::size_t k = 0; k < kRequired.size(); ++k) {
     const auto hits = std::count(header.begin(), header.end(), kRequired[k]);
@@ -119,12 +113,64 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     col[k] = static_cast<std::size_t>(std::find(header.begin(), header.end(), kRequired[k]) -
                                       header.begin());
   }
+  return col;
+}
 
-  struct Row {
-    std::size_t task, method;
-    std::int64_t seed;
-    double score;
-  };
+std::int64_t ParseSeed(const std::string& text, const std::string& source, int ln) {
+  std::int64_t seed = 0;
+  const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+  if (text.empty() || ec != std::errc() || p != text.data() + text.size()) {
+    Fail(source, ln, "seed '" + text + "' is not an integer");
+  }
+  return seed;
+}
+
+double ParseScore(const std::string& text, const std::string& source, int ln) {
+  double score = 0.0;
+  const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), score);
+  if (text.empty() || ec != std::errc() || p != text.data() + text.size() ||
+      !std::isfinite(score)) {
+    Fail(source, ln, "success_rate '" + text + "' is not a number");
+  }
+  if (score < 0.0 || score > 1.0) Fail(source, ln, "success_rate " + text + " is outside [0, 1]");
+  return score;
+}
+
+struct Row {
+  std::size_t task, method;
+  std::int64_t seed;
+  double score;
+};
+
+// every method must have runs on every task, or the aggregates compare different task sets
+void RequireEveryMethodOnEveryTask(const ResultsTable& table,
+                                   const std::vector<int>& task_first_line) {
+  for (std::size_t t = 0; t < table.tasks.size(); ++t) {
+    for (std::size_t m = 0; m < table.methods.size(); ++m) {
+      if (table.scores[t][m].empty()) {
+        Fail(table.source, task_first_line[t],
+             "task '" + table.tasks[t] + "' (first row here) has no rows for method '" +
+                 table.methods[m] + "', which other tasks have");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
+  ResultsTable table;
+  table.source = source;
+  // a UTF-8 byte-order mark (what spreadsheet programs write) is not part of the first column
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  const Lines lines = NonEmptyLines(text);
+  if (lines.empty()) {
+    throw UsageError(source + ": empty file (expected a header task,method,seed,success_rate)");
+  }
+  const int header_line = lines.front().first;
+  const std::vector<std::string> header = SplitLine(lines.front().second, source, header_line);
+  const std::array<std::size_t, 4> col = RequiredColumns(header, source, header_line);
+
   std::vector<Row> rows;
   std::map<std::tuple<std::string, std::string, std::int64_t>, int> first_line;
   std::vector<int> task_first_line;
@@ -138,29 +184,11 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     }
     const std::string& task = f[col[0]];
     const std::string& method = f[col[1]];
-    const std::string& seed_text = f[col[2]];
-    const std::string& score_text = f[col[3]];
     if (task.empty()) Fail(source, ln, "empty task name");
     if (method.empty()) Fail(source, ln, "empty method name");
-
-    std::int64_t seed = 0;
-    const auto [sp, sec] =
-        std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
-    if (seed_text.empty() || sec != std::errc() || sp != seed_text.data() + seed_text.size()) {
-      Fail(source, ln, "seed '" + seed_text + "' is not an integer");
-    }
-    double score = 0.0;
-    const auto [vp, vec] =
-        std::from_chars(score_text.data(), score_text.data() + score_text.size(), score);
-    if (score_text.empty() || vec != std::errc() || vp != score_text.data() + score_text.size() ||
-        !std::isfinite(score)) {
-      Fail(source, ln, "success_rate '" + score_text + "' is not a number");
-    }
-    if (score < 0.0 || score > 1.0) {
-      Fail(source, ln, "success_rate " + score_text + " is outside [0, 1]");
-    }
-    const auto key = std::make_tuple(task, method, seed);
-    const auto [it, inserted] = first_line.emplace(key, ln);
+    const std::int64_t seed = ParseSeed(f[col[2]], source, ln);
+    const double score = ParseScore(f[col[3]], source, ln);
+    const auto [it, inserted] = first_line.emplace(std::make_tuple(task, method, seed), ln);
     if (!inserted) {
       Fail(source, ln,
            "duplicate row for task '" + task + "', method '" + method + "', seed " +
@@ -180,17 +208,7 @@ ResultsTable ParseResultsCsv(std::string_view text, const std::string& source) {
     table.seeds[row.task][row.method].push_back(row.seed);
   }
   table.rows = static_cast<int>(rows.size());
-
-  // every method must have runs on every task, or the aggregates compare different task sets
-  for (std::size_t t = 0; t < nt; ++t) {
-    for (std::size_t m = 0; m < nm; ++m) {
-      if (table.scores[t][m].empty()) {
-        Fail(source, task_first_line[t],
-             "task '" + table.tasks[t] + "' (first row here) has no rows for method '" +
-                 table.methods[m] + "', which other tasks have");
-      }
-    }
-  }
+  RequireEveryMethodOnEveryTask(table, task_first_line);
   return table;
 }
 

@@ -400,10 +400,13 @@ MethodAggregate BootstrapAggregate(const TaskRuns& runs, const std::vector<std::
   return a;
 }
 
-StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options) {
-  ValidateOptions(options);
-  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
-  if (nt == 0 || nm == 0) throw UsageError(table.source + ": no results to summarize");
+namespace {
+
+using MethodPairs = std::vector<std::pair<std::size_t, std::size_t>>;
+
+// the index of --baseline in the table's methods (nm without one); checks the method names
+std::size_t BaselineIndex(const ResultsTable& table, const StatsOptions& options) {
+  const std::size_t nm = table.methods.size();
   std::size_t baseline = nm;
   if (!options.baseline.empty()) {
     const auto it = std::find(table.methods.begin(), table.methods.end(), options.baseline);
@@ -420,14 +423,13 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       throw UsageError(table.source + ": a method may not be named 'tau' (a key of the profile)");
     }
   }
+  return baseline;
+}
 
-  StatsReport report;
-  report.source = table.source;
-  report.tasks = table.tasks;
-  report.methods = table.methods;
-  report.options = options;
-
-  // per task and method, and the point estimates
+// per task and method, and the point estimates; returns each method's runs by task
+std::vector<TaskRuns> PointEstimates(const ResultsTable& table, const MethodPairs& pairs,
+                                     StatsReport& report) {
+  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
   std::vector<TaskRuns> runs(nm, TaskRuns(nt));
   report.per_task.assign(nt, std::vector<TaskMethodSummary>(nm));
   for (std::size_t t = 0; t < nt; ++t) {
@@ -450,7 +452,18 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
     a.median = AggregateMedian(runs[m]);
     a.optimality_gap = AggregateOptimalityGap(runs[m]);
   }
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (const auto& [x, y] : pairs) {
+    report.improvements.push_back({table.methods[x],
+                                   table.methods[y],
+                                   AggregateProbabilityOfImprovement(runs[x], runs[y]),
+                                   {}});
+  }
+  return runs;
+}
+
+// the ordered pairs P(X > Y) is computed for: every pair, or each method against the baseline
+MethodPairs ImprovementPairs(std::size_t nm, std::size_t baseline) {
+  MethodPairs pairs;
   for (std::size_t x = 0; x < nm; ++x) {
     for (std::size_t y = 0; y < nm; ++y) {
       if (x == y) continue;
@@ -458,25 +471,28 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       pairs.emplace_back(x, y);
     }
   }
-  for (const auto& [x, y] : pairs) {
-    report.improvements.push_back({table.methods[x],
-                                   table.methods[y],
-                                   AggregateProbabilityOfImprovement(runs[x], runs[y]),
-                                   {}});
-  }
+  return pairs;
+}
 
-  // what the bootstrap holds at once: 4 aggregates per method and one probability per pair for
-  // every rep, then one method's profile samples
+// what the bootstrap holds at once: 4 aggregates per method and one probability per pair for
+// every rep, then one method's profile samples
+void RequireBootstrapMemory(const StatsOptions& options, std::size_t nm, std::size_t npairs) {
   const double boot_bytes =
-      8.0 * static_cast<double>(options.reps) * static_cast<double>(4 * nm + pairs.size()) +
+      8.0 * static_cast<double>(options.reps) * static_cast<double>(4 * nm + npairs) +
       8.0 * static_cast<double>(options.profile_reps) * static_cast<double>(options.profile_points);
   RequireMemory(boot_bytes, "the bootstrap (--reps " + std::to_string(options.reps) + " x (4 x " +
-                                std::to_string(nm) + " methods + " + std::to_string(pairs.size()) +
+                                std::to_string(nm) + " methods + " + std::to_string(npairs) +
                                 " pairs) and --profile-reps " +
                                 std::to_string(options.profile_reps) + " x " +
                                 std::to_string(options.profile_points) + " points)");
+}
 
-  // the main bootstrap: one resample of every method per rep
+// the main bootstrap: one resample of every method per rep gives the aggregates' and the
+// probabilities' intervals
+void BootstrapIntervals(const ResultsTable& table, const StatsOptions& options,
+                        const std::vector<TaskRuns>& runs, const MethodPairs& pairs,
+                        StatsReport& report) {
+  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
   std::vector<Resampler> rs;
   for (std::size_t m = 0; m < nm; ++m) {
     rs.emplace_back(runs[m], table.tasks, table.methods[m], options.seed, "aggregate");
@@ -515,8 +531,12 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     report.improvements[p].ci = PercentileInterval(boot_pairs[p], options.confidence);
   }
+}
 
-  // performance profiles, from their own streams
+// performance profiles, from their own streams
+void Profiles(const ResultsTable& table, const StatsOptions& options,
+              const std::vector<TaskRuns>& runs, StatsReport& report) {
+  const std::size_t nm = table.methods.size();
   report.tau = TauGrid(options.profile_points);
   const std::size_t np = report.tau.size();
   const auto preps = static_cast<std::size_t>(options.profile_reps);
@@ -544,6 +564,26 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       prof.ci_high[j] = ci.high;
     }
   }
+}
+
+}  // namespace
+
+StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options) {
+  ValidateOptions(options);
+  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
+  if (nt == 0 || nm == 0) throw UsageError(table.source + ": no results to summarize");
+  const std::size_t baseline = BaselineIndex(table, options);
+
+  StatsReport report;
+  report.source = table.source;
+  report.tasks = table.tasks;
+  report.methods = table.methods;
+  report.options = options;
+  const MethodPairs pairs = ImprovementPairs(nm, baseline);
+  const std::vector<TaskRuns> runs = PointEstimates(table, pairs, report);
+  RequireBootstrapMemory(options, nm, pairs.size());
+  BootstrapIntervals(table, options, runs, pairs, report);
+  Profiles(table, options, runs, report);
   return report;
 }
 

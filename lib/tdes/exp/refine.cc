@@ -29,10 +29,6 @@ using json = nlohmann::json;
 
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
-json OptimizerStateJson(const EsOptimizer::State& s) {
-  return {{"t", s.t}, {"m", ToBinary(s.m)}, {"v", ToBinary(s.v)}};
-}
-
 EsOptimizer::State OptimizerStateFromJson(const json& j, const std::string& what) {
   EsOptimizer::State s;
   s.t = j.at("t").get<std::int64_t>();
@@ -155,8 +151,16 @@ class RefinementRun {
     s.sigma = c.schedule.sigma;
     s.generation = c.schedule.generation;
     s.env_steps = es.at("env_steps").get<std::int64_t>();
-    s.optimizer = OptimizerStateFromJson(es.at("optimizer"),
-                                         driver_.latest().string() + ": state.es.optimizer");
+    // the ES optimizer's step count and moments are the checkpoint's optimizer block; a file that
+    // also holds them in state.es.optimizer (the same values) is read from there
+    if (es.contains("optimizer")) {
+      s.optimizer = OptimizerStateFromJson(es.at("optimizer"),
+                                           driver_.latest().string() + ": state.es.optimizer");
+    } else {
+      s.optimizer.t = c.optimizer.steps;
+      s.optimizer.m = c.optimizer.m;
+      s.optimizer.v = c.optimizer.v;
+    }
     refiner_.Restore(s);
     if (select_best_) best_ = ValidationBest::FromJson(es.value("select", json(nullptr)));
   }
@@ -187,8 +191,7 @@ class RefinementRun {
     c.state = json::object();
     c.state["es"] = {{"parent_path", fs::absolute(start_.from).string()},
                      {"parent_hash", start_.parent_hash},
-                     {"env_steps", s.env_steps},
-                     {"optimizer", OptimizerStateJson(s.optimizer)}};
+                     {"env_steps", s.env_steps}};
     if (select_best_) c.state["es"]["select"] = best_.ToJson();
     SaveCheckpoint(c, path);
   }
@@ -210,6 +213,59 @@ class RefinementRun {
     const CenterEval center = EvaluateAndOffer();
     spdlog::info("generation {} center: return {} success {}", refiner_.generation(), center.ret,
                  center.success);
+  }
+
+  void LogStart(bool resume) const {
+    if (resume) {
+      spdlog::info("resumed {} at generation {} ({} refinement env steps)",
+                   driver_.latest().string(), refiner_.generation(), refiner_.env_steps());
+      return;
+    }
+    spdlog::info(
+        "refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
+        "refinement budget {} env steps ({} per generation at most)",
+        start_.from.string(), cfg_.task, cfg_.seed, cfg_.es.method, parameters(), cfg_.es.pairs,
+        cfg_.es.episodes_per_candidate, ropt_.step_budget, refiner_.max_generation_steps());
+  }
+
+  // one generation; on the root also its center evaluation (every es.eval_every), metrics line,
+  // progress and checkpoint
+  GenerationResult Step(bool root, std::int64_t start_steps, RefineResult& result) {
+    const GenerationResult g = refiner_.Step();
+    const int eval_every = cfg_.es.eval_every;
+    const bool evaluate = eval_every > 0 && (g.generation + 1) % eval_every == 0;
+    if (!root) return g;
+    CenterEval center;
+    if (evaluate) {
+      center = EvaluateAndOffer();
+      result.center_return = center.ret;
+      result.center_success = center.success;
+    }
+    driver_.WriteMetrics(MetricsLine(g, evaluate ? &center : nullptr));
+    const double elapsed = driver_.elapsed_seconds();
+    const double rate =
+        elapsed > 0.0 ? static_cast<double>(refiner_.env_steps() - start_steps) / elapsed : 0.0;
+    driver_.Progress(ProgressMessage(g, refiner_.env_steps(), ropt_.step_budget, rate,
+                                     evaluate ? &center : nullptr),
+                     g.generation == 0 || evaluate);
+    const int every = cfg_.es.checkpoint_every;
+    if (evaluate || (every > 0 && (g.generation + 1) % every == 0)) Save(driver_.latest());
+    return g;
+  }
+
+  // after the last generation: the final center evaluation (if the last generation was not
+  // evaluated) and latest.ckpt, on the root
+  void Finish(bool root, RefineResult& result) {
+    const int eval_every = cfg_.es.eval_every;
+    const std::int64_t generation = refiner_.generation();
+    if (root && (eval_every <= 0 || generation % eval_every != 0 || generation == 0)) {
+      const CenterEval center = EvaluateAndOffer();
+      result.center_return = center.ret;
+      result.center_success = center.success;
+    }
+    result.generations = refiner_.generation();
+    result.es_env_steps = refiner_.env_steps();
+    if (root) Save(driver_.latest());
   }
 
   json MetricsLine(const GenerationResult& g, const CenterEval* center) const {
@@ -308,43 +364,15 @@ RefineResult RunRefinement(const RefineOptions& o) {
   }
   // every input has validated: the root rank takes the folder
   driver.Open(cfg);
-  if (root && o.resume) {
-    spdlog::info("resumed {} at generation {} ({} refinement env steps)", latest.string(),
-                 refiner.generation(), refiner.env_steps());
-  } else if (root) {
-    spdlog::info(
-        "refining {} ({} seed {}) with {}: {} parameters, {} pairs x {} episodes, "
-        "refinement budget {} env steps ({} per generation at most)",
-        start.from.string(), cfg.task, cfg.seed, cfg.es.method, run.parameters(), cfg.es.pairs,
-        cfg.es.episodes_per_candidate, run.step_budget(), refiner.max_generation_steps());
-  }
+  if (root) run.LogStart(o.resume);
   comm->Barrier();
 
   RefineResult result;
   driver.StartClock();
   const std::int64_t start_steps = refiner.env_steps();
-  const int eval_every = cfg.es.eval_every;
   run.OfferStartingCenter(root);
   while (refiner.CanStep()) {
-    const GenerationResult g = refiner.Step();
-    const bool evaluate = eval_every > 0 && (g.generation + 1) % eval_every == 0;
-    CenterEval center;
-    if (root && evaluate) {
-      center = run.EvaluateAndOffer();
-      result.center_return = center.ret;
-      result.center_success = center.success;
-    }
-    if (root) {
-      driver.WriteMetrics(run.MetricsLine(g, evaluate ? &center : nullptr));
-      const double elapsed = driver.elapsed_seconds();
-      const double rate =
-          elapsed > 0.0 ? static_cast<double>(refiner.env_steps() - start_steps) / elapsed : 0.0;
-      driver.Progress(ProgressMessage(g, refiner.env_steps(), run.step_budget(), rate,
-                                      evaluate ? &center : nullptr),
-                      g.generation == 0 || evaluate);
-      const int every = cfg.es.checkpoint_every;
-      if (evaluate || (every > 0 && (g.generation + 1) % every == 0)) run.Save(latest);
-    }
+    const GenerationResult g = run.Step(root, start_steps, result);
     if (comm->Broadcast(driver.StopRequested() ? 1 : 0) != 0) {
       if (root) run.Save(latest);
       driver.EndProgress();
@@ -357,17 +385,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
     }
   }
   driver.EndProgress();
-
-  // the final center evaluation, if the last generation was not evaluated
-  if (root &&
-      (eval_every <= 0 || refiner.generation() % eval_every != 0 || refiner.generation() == 0)) {
-    const CenterEval center = run.EvaluateAndOffer();
-    result.center_return = center.ret;
-    result.center_success = center.success;
-  }
-  result.generations = refiner.generation();
-  result.es_env_steps = refiner.env_steps();
-  if (root) run.Save(latest);
+  run.Finish(root, result);
   // final.ckpt: the last center, or with es.select = best_validation the best evaluated one
   result.checkpoint = driver.WriteFinal(run.selected() != nullptr);
   driver.WriteSummary(run.Summary(result));

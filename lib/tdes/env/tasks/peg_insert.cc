@@ -127,6 +127,16 @@ OscController::Options PegOscOptions(const mjModel* m, int peg_body) {
   return o;
 }
 
+// the deepest penetration (>= 0) of the geom's contacts in d
+double DeepestContact(const mjData* d, int geom) {
+  double deepest = 0.0;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    if (con.geom1 == geom || con.geom2 == geom) deepest = std::max(deepest, -con.dist);
+  }
+  return deepest;
+}
+
 }  // namespace
 
 PegInsert::PegInsert(SharedModel model)
@@ -286,13 +296,7 @@ void PegInsert::ResetTask(Rng& rng) {
 
   // nothing may start interpenetrating
   mj_forward(m, d);
-  placement_overlap_ = 0.0;
-  for (int c = 0; c < d->ncon; ++c) {
-    const mjContact& con = d->contact[c];
-    if (con.geom1 == peg_geom_ || con.geom2 == peg_geom_) {
-      placement_overlap_ = std::max(placement_overlap_, -con.dist);
-    }
-  }
+  placement_overlap_ = DeepestContact(d, peg_geom_);
 
   // close the gripper for 0.25 s while the controller holds the IK pose; the peg's weight is
   // cancelled meanwhile (Factory turns gravity off during its reset), and so is the controller's
