@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "tdes/core/error.h"
+#include "tdes/core/files.h"
 
 namespace tdes {
 namespace {

@@ -17,6 +17,8 @@
 #include "tdes/core/checkpoint.h"
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
+#include "tdes/core/hash.h"
+#include "tdes/env/task_config.h"
 #include "tdes/eval/results_csv.h"
 #include "tdes/eval/stats.h"
 
@@ -33,17 +35,17 @@ inline void ConfigInput(std::string_view input) {
   }
   Config c;
   try {
-    c = ParseConfig(yaml, "fuzz.yaml", sets);
+    c = ParseConfig(yaml, "fuzz.yaml", sets, CheckTaskConfig);
   } catch (const UsageError&) {
     return;
   }
   // what run folders and checkpoints store (config.yaml, the checkpoints' JSON) reads back as the
   // same config; refusing it (UsageError) is a defect too
   const nlohmann::json resolved = ConfigToJson(c);
-  if (ConfigToJson(ConfigFromJson(resolved, "fuzz.json")) != resolved) {
+  if (ConfigToJson(ConfigFromJson(resolved, "fuzz.json", CheckTaskConfig)) != resolved) {
     throw std::logic_error("the resolved config does not round-trip through JSON");
   }
-  if (ConfigToJson(ParseConfig(ConfigToYaml(c), "config.yaml")) != resolved) {
+  if (ConfigToJson(ParseConfig(ConfigToYaml(c), "config.yaml", {}, CheckTaskConfig)) != resolved) {
     throw std::logic_error("the resolved config does not round-trip through config.yaml");
   }
 }
@@ -75,9 +77,8 @@ class ShallowCbor : public nlohmann::detail::json_sax_dom_parser<nlohmann::json>
 // the checksum a checkpoint document needs (checkpoint.h: FNV-1a 64 of its CBOR with checksum 0)
 inline std::uint64_t Checksum(nlohmann::json j) {
   j["checksum"] = 0;
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (const std::uint8_t b : nlohmann::json::to_cbor(j)) h = (h ^ b) * 0x100000001b3ull;
-  return h;
+  const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(j);
+  return Fnv1a(std::string_view(reinterpret_cast<const char*>(cbor.data()), cbor.size()));
 }
 
 }  // namespace detail

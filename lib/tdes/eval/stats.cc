@@ -3,17 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <iostream>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <numeric>
-#include <sstream>
 
 #include "tdes/core/error.h"
+#include "tdes/core/hash.h"
 #include "tdes/core/resources.h"
 #include "tdes/core/rng.h"
 
@@ -55,15 +50,6 @@ double SelectPercentile(std::vector<double>& v, double q) {
 Interval PercentileInterval(std::vector<double>& values, double confidence) {
   const double tail = (1.0 - confidence) / 2.0;
   return {SelectPercentile(values, 100.0 * tail), SelectPercentile(values, 100.0 * (1.0 - tail))};
-}
-
-std::uint64_t Fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
 }
 
 Rng StreamFor(std::uint64_t seed, const std::string& purpose, const std::string& task,
@@ -275,30 +261,6 @@ void ValidateOptions(const StatsOptions& o) {
   }
 }
 
-nlohmann::ordered_json IntervalJson(const Interval& i) { return {i.low, i.high}; }
-
-std::string Pct(double x) {
-  if (std::isnan(x)) return "n/a";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f%%", 100.0 * x);
-  return buf;
-}
-
-std::string PctCi(double x, const Interval& ci) {
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "%.1f%% (%.1f-%.1f%%)", 100.0 * x, 100.0 * ci.low,
-                100.0 * ci.high);
-  return buf;
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw UsageError("cannot write " + path);
-  out << text;
-  out.close();
-  if (!out) throw RuntimeError("failed writing " + path);
-}
-
 }  // namespace
 
 double Mean(std::span<const double> x) {
@@ -438,10 +400,13 @@ MethodAggregate BootstrapAggregate(const TaskRuns& runs, const std::vector<std::
   return a;
 }
 
-StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options) {
-  ValidateOptions(options);
-  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
-  if (nt == 0 || nm == 0) throw UsageError(table.source + ": no results to summarize");
+namespace {
+
+using MethodPairs = std::vector<std::pair<std::size_t, std::size_t>>;
+
+// the index of --baseline in the table's methods (nm without one); checks the method names
+std::size_t BaselineIndex(const ResultsTable& table, const StatsOptions& options) {
+  const std::size_t nm = table.methods.size();
   std::size_t baseline = nm;
   if (!options.baseline.empty()) {
     const auto it = std::find(table.methods.begin(), table.methods.end(), options.baseline);
@@ -458,14 +423,13 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       throw UsageError(table.source + ": a method may not be named 'tau' (a key of the profile)");
     }
   }
+  return baseline;
+}
 
-  StatsReport report;
-  report.source = table.source;
-  report.tasks = table.tasks;
-  report.methods = table.methods;
-  report.options = options;
-
-  // per task and method, and the point estimates
+// per task and method, and the point estimates; returns each method's runs by task
+std::vector<TaskRuns> PointEstimates(const ResultsTable& table, const MethodPairs& pairs,
+                                     StatsReport& report) {
+  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
   std::vector<TaskRuns> runs(nm, TaskRuns(nt));
   report.per_task.assign(nt, std::vector<TaskMethodSummary>(nm));
   for (std::size_t t = 0; t < nt; ++t) {
@@ -488,7 +452,18 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
     a.median = AggregateMedian(runs[m]);
     a.optimality_gap = AggregateOptimalityGap(runs[m]);
   }
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (const auto& [x, y] : pairs) {
+    report.improvements.push_back({table.methods[x],
+                                   table.methods[y],
+                                   AggregateProbabilityOfImprovement(runs[x], runs[y]),
+                                   {}});
+  }
+  return runs;
+}
+
+// the ordered pairs P(X > Y) is computed for: every pair, or each method against the baseline
+MethodPairs ImprovementPairs(std::size_t nm, std::size_t baseline) {
+  MethodPairs pairs;
   for (std::size_t x = 0; x < nm; ++x) {
     for (std::size_t y = 0; y < nm; ++y) {
       if (x == y) continue;
@@ -496,25 +471,28 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       pairs.emplace_back(x, y);
     }
   }
-  for (const auto& [x, y] : pairs) {
-    report.improvements.push_back({table.methods[x],
-                                   table.methods[y],
-                                   AggregateProbabilityOfImprovement(runs[x], runs[y]),
-                                   {}});
-  }
+  return pairs;
+}
 
-  // what the bootstrap holds at once: 4 aggregates per method and one probability per pair for
-  // every rep, then one method's profile samples
+// what the bootstrap holds at once: 4 aggregates per method and one probability per pair for
+// every rep, then one method's profile samples
+void RequireBootstrapMemory(const StatsOptions& options, std::size_t nm, std::size_t npairs) {
   const double boot_bytes =
-      8.0 * static_cast<double>(options.reps) * static_cast<double>(4 * nm + pairs.size()) +
+      8.0 * static_cast<double>(options.reps) * static_cast<double>(4 * nm + npairs) +
       8.0 * static_cast<double>(options.profile_reps) * static_cast<double>(options.profile_points);
   RequireMemory(boot_bytes, "the bootstrap (--reps " + std::to_string(options.reps) + " x (4 x " +
-                                std::to_string(nm) + " methods + " + std::to_string(pairs.size()) +
+                                std::to_string(nm) + " methods + " + std::to_string(npairs) +
                                 " pairs) and --profile-reps " +
                                 std::to_string(options.profile_reps) + " x " +
                                 std::to_string(options.profile_points) + " points)");
+}
 
-  // the main bootstrap: one resample of every method per rep
+// the main bootstrap: one resample of every method per rep gives the aggregates' and the
+// probabilities' intervals
+void BootstrapIntervals(const ResultsTable& table, const StatsOptions& options,
+                        const std::vector<TaskRuns>& runs, const MethodPairs& pairs,
+                        StatsReport& report) {
+  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
   std::vector<Resampler> rs;
   for (std::size_t m = 0; m < nm; ++m) {
     rs.emplace_back(runs[m], table.tasks, table.methods[m], options.seed, "aggregate");
@@ -553,8 +531,12 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     report.improvements[p].ci = PercentileInterval(boot_pairs[p], options.confidence);
   }
+}
 
-  // performance profiles, from their own streams
+// performance profiles, from their own streams
+void Profiles(const ResultsTable& table, const StatsOptions& options,
+              const std::vector<TaskRuns>& runs, StatsReport& report) {
+  const std::size_t nm = table.methods.size();
   report.tau = TauGrid(options.profile_points);
   const std::size_t np = report.tau.size();
   const auto preps = static_cast<std::size_t>(options.profile_reps);
@@ -582,133 +564,27 @@ StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options)
       prof.ci_high[j] = ci.high;
     }
   }
+}
+
+}  // namespace
+
+StatsReport ComputeStats(const ResultsTable& table, const StatsOptions& options) {
+  ValidateOptions(options);
+  const std::size_t nt = table.tasks.size(), nm = table.methods.size();
+  if (nt == 0 || nm == 0) throw UsageError(table.source + ": no results to summarize");
+  const std::size_t baseline = BaselineIndex(table, options);
+
+  StatsReport report;
+  report.source = table.source;
+  report.tasks = table.tasks;
+  report.methods = table.methods;
+  report.options = options;
+  const MethodPairs pairs = ImprovementPairs(nm, baseline);
+  const std::vector<TaskRuns> runs = PointEstimates(table, pairs, report);
+  RequireBootstrapMemory(options, nm, pairs.size());
+  BootstrapIntervals(table, options, runs, pairs, report);
+  Profiles(table, options, runs, report);
   return report;
-}
-
-nlohmann::ordered_json ToJson(const StatsReport& r) {
-  nlohmann::ordered_json j;
-  j["results"] = r.source;
-  j["tasks"] = r.tasks;
-  j["methods"] = r.methods;
-  j["reps"] = r.options.reps;
-  j["profile_reps"] = r.options.profile_reps;
-  j["seed"] = r.options.seed;
-  j["confidence"] = r.options.confidence;
-  j["baseline"] = r.options.baseline.empty() ? nlohmann::ordered_json(nullptr)
-                                             : nlohmann::ordered_json(r.options.baseline);
-  auto& per_task = j["per_task"] = nlohmann::ordered_json::object();
-  for (std::size_t t = 0; t < r.tasks.size(); ++t) {
-    auto& jt = per_task[r.tasks[t]] = nlohmann::ordered_json::object();
-    for (std::size_t m = 0; m < r.methods.size(); ++m) {
-      const TaskMethodSummary& s = r.per_task[t][m];
-      // NaN (the std of a single run) is written as null
-      jt[r.methods[m]] = {{"n", s.n},     {"mean", s.mean}, {"std", s.std}, {"min", s.min},
-                          {"max", s.max}, {"p5", s.p5},     {"p95", s.p95}};
-    }
-  }
-  auto& agg = j["aggregate"] = nlohmann::ordered_json::object();
-  for (std::size_t m = 0; m < r.methods.size(); ++m) {
-    const MethodAggregate& a = r.aggregate[m];
-    agg[r.methods[m]] = {{"iqm", a.iqm},
-                         {"iqm_ci", IntervalJson(a.iqm_ci)},
-                         {"mean", a.mean},
-                         {"mean_ci", IntervalJson(a.mean_ci)},
-                         {"median", a.median},
-                         {"median_ci", IntervalJson(a.median_ci)},
-                         {"optimality_gap", a.optimality_gap},
-                         {"optimality_gap_ci", IntervalJson(a.optimality_gap_ci)}};
-  }
-  auto& poi = j["probability_of_improvement"] = nlohmann::ordered_json::array();
-  for (const Improvement& i : r.improvements) {
-    poi.push_back({{"x", i.x}, {"y", i.y}, {"p", i.p}, {"ci", IntervalJson(i.ci)}});
-  }
-  auto& prof = j["performance_profile"] = nlohmann::ordered_json::object();
-  prof["tau"] = r.tau;
-  for (std::size_t m = 0; m < r.methods.size(); ++m) {
-    prof[r.methods[m]] = {{"fraction", r.profiles[m].fraction},
-                          {"ci_low", r.profiles[m].ci_low},
-                          {"ci_high", r.profiles[m].ci_high}};
-  }
-  return j;
-}
-
-std::string ToMarkdown(const StatsReport& r) {
-  std::ostringstream md;
-  const int conf = static_cast<int>(std::lround(100.0 * r.options.confidence));
-  md << "Per-task success rate (mean ± std over runs; n runs per cell in the JSON).\n\n";
-  md << "| Task |";
-  for (const auto& m : r.methods) md << " " << m << " |";
-  md << "\n|---|";
-  for (std::size_t m = 0; m < r.methods.size(); ++m) md << "---|";
-  md << "\n";
-  for (std::size_t t = 0; t < r.tasks.size(); ++t) {
-    double best = -1.0;
-    for (const auto& s : r.per_task[t]) best = std::max(best, s.mean);
-    md << "| " << r.tasks[t] << " |";
-    for (const auto& s : r.per_task[t]) {
-      std::string cell = Pct(s.mean) + (s.n < 2 ? " (n=1)" : " ± " + Pct(s.std));
-      if (s.mean == best && r.methods.size() > 1) cell = "**" + cell + "**";
-      md << " " << cell << " |";
-    }
-    md << "\n";
-  }
-
-  const bool with_baseline = !r.options.baseline.empty();
-  md << "\nAggregate success rate over all tasks (" << conf << "% stratified bootstrap CIs, "
-     << r.options.reps << " reps, seed " << r.options.seed << ").\n\n";
-  md << "| Method | IQM (" << conf << "% CI) | Mean (" << conf << "% CI) |";
-  if (with_baseline) md << " P(Improvement vs " << r.options.baseline << ") |";
-  md << "\n|---|---|---|" << (with_baseline ? "---|" : "") << "\n";
-  for (std::size_t m = 0; m < r.methods.size(); ++m) {
-    const MethodAggregate& a = r.aggregate[m];
-    md << "| " << r.methods[m] << " | " << PctCi(a.iqm, a.iqm_ci) << " | "
-       << PctCi(a.mean, a.mean_ci) << " |";
-    if (with_baseline) {
-      if (r.methods[m] == r.options.baseline) {
-        md << " -- |";
-      } else {
-        for (const Improvement& i : r.improvements) {
-          if (i.x == r.methods[m]) md << " " << PctCi(i.p, i.ci) << " |";
-        }
-      }
-    }
-    md << "\n";
-  }
-
-  md << "\nMedian of task means and optimality gap (threshold 1).\n\n";
-  md << "| Method | Median (" << conf << "% CI) | Optimality gap (" << conf << "% CI) |\n";
-  md << "|---|---|---|\n";
-  for (std::size_t m = 0; m < r.methods.size(); ++m) {
-    const MethodAggregate& a = r.aggregate[m];
-    md << "| " << r.methods[m] << " | " << PctCi(a.median, a.median_ci) << " | "
-       << PctCi(a.optimality_gap, a.optimality_gap_ci) << " |\n";
-  }
-
-  if (!r.improvements.empty()) {
-    md << "\nProbability of improvement P(X > Y), Mann-Whitney U averaged over tasks.\n\n";
-    md << "| X | Y | P(X > Y) (" << conf << "% CI) |\n|---|---|---|\n";
-    for (const Improvement& i : r.improvements) {
-      md << "| " << i.x << " | " << i.y << " | " << PctCi(i.p, i.ci) << " |\n";
-    }
-  }
-  return md.str();
-}
-
-int RunStatsCommand(const StatsCommand& c) {
-  if (c.results.empty()) throw UsageError("stats needs --results R.csv");
-  const ResultsTable table = ReadResultsCsv(c.results);
-  const auto start = std::chrono::steady_clock::now();
-  const StatsReport report = ComputeStats(table, c.options);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  spdlog::info("stats: {} rows, {} tasks, {} methods, {} + {} profile reps in {:.3f} s", table.rows,
-               table.tasks.size(), table.methods.size(), c.options.reps, c.options.profile_reps,
-               seconds);
-  const std::string md = ToMarkdown(report);
-  if (!c.json.empty()) WriteText(c.json, ToJson(report).dump(2) + "\n");
-  if (!c.markdown.empty()) WriteText(c.markdown, md);
-  std::cout << md;
-  return 0;
 }
 
 }  // namespace tdes

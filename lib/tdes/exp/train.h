@@ -27,8 +27,8 @@ struct TrainOptions {
   std::filesystem::path out;
   bool resume = false;
   bool force = false;
-  // polled after every iteration; true: checkpoint and return interrupted
-  std::function<bool()> stop_requested;
+  // polled after every iteration; a signal number (not 0): checkpoint and return interrupted
+  std::function<int()> stop_requested;
   bool progress_line = false;       // live \r line (a terminal) instead of periodic log lines
   double log_every_seconds = 10.0;  // plain progress lines
 };
