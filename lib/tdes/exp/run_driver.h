@@ -25,8 +25,8 @@ struct RunDriverOptions {
   std::string log_name;     // "train.log", "refine.log"
   std::string metrics_key;  // the integer key of a metrics line: "iteration", "generation"
   std::function<int()> stop_requested;  // the signal asking the run to stop, 0 for none
-  bool progress_line = false;       // live \r line (a terminal) instead of periodic log lines
-  double log_every_seconds = 10.0;  // plain progress lines
+  bool progress_line = false;           // live \r line (a terminal) instead of periodic log lines
+  double log_every_seconds = 10.0;      // plain progress lines
   bool root = true;
 };
 
