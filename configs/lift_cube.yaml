@@ -11,8 +11,9 @@
 # Budget and handoff: the paper's 83:17 split of 24M env steps (PPO at most 19.92M), or 50%
 # mean-action success at the periodic evaluation: rolling training success, with the exploration
 # noise, passes 50% millions of env steps before the mean policy, the one ES refines, does.
-# Evaluations (eval.episodes mean-action episodes, outside the budget) every 50 PPO iterations and
-# every 20 ES generations: every 5 generations would cost 60% on top of the candidates' env steps.
+# Evaluations (eval.episodes mean-action validation episodes, outside the budget) every 50 PPO
+# iterations and every 5 ES generations (about 30% on top of the candidates' env steps): the
+# handoff and the best-validation selection read them.
 task: lift_cube
 seed: 0
 threads: 0
@@ -49,6 +50,7 @@ ppo:
   critic: {hidden: [128, 64], activation: elu}
   checkpoint_every: 50
   eval_every: 50
+  select: best_validation   # the rule every arm applies (docs/experiments/refinement-selection.md)
 es:
   method: tdes
   sigma: 0.0125
@@ -64,7 +66,11 @@ es:
   episodes_per_candidate: 1
   action_std: 0.01
   gamma: 0.99
-  eval_every: 20
+  # every step weighs the same, and the refined policy is the best center on validation: the two
+  # changes that held on open_drawer and reach (docs/experiments/refinement-confirmation.md)
+  fitness: return
+  select: best_validation
+  eval_every: 5
 eval:
   episodes: 100
   seed: 1000000
