@@ -1,9 +1,10 @@
 # peg_insert: paper Table 1 (lr 1e-3, 24 steps per env per update); rsl_rl-style PPO with an MLP
 # (the Factory agent's LSTM is not reproduced), 128 envs for a 2-core CPU. Handoff: the paper's
 # 67:33 split, or 50% rolling success. Budget 1.2M env steps (PPO at most 0.80M): the 500 Hz
-# physics runs about 500 env steps/s per core, and PPO reaches 50% rolling success at about 0.56M
-# env steps (docs/experiments/peg-pivot.md). ES center evaluations (eval.episodes, outside the
-# budget) every 20 generations.
+# physics runs about 500 env steps/s per core, and PPO reached 50% rolling success at about 0.56M
+# env steps in docs/experiments/peg-pivot.md (seeds 103 and 104 of the refinement confirmation
+# reach the 0.80M cap first, at 0.00 and 0.06 test success). Validation evaluations (eval.episodes, outside the
+# budget) every 16 PPO iterations and every 5 ES generations, for best-validation selection.
 task: peg_insert
 seed: 0
 threads: 0
@@ -36,6 +37,8 @@ ppo:
   actor:  {hidden: [256, 128, 64], activation: elu}
   critic: {hidden: [256, 128, 64], activation: elu}
   checkpoint_every: 50
+  eval_every: 16            # about 49k env steps, as often as ES's every 5 generations
+  select: best_validation   # the rule every arm applies (docs/experiments/refinement-selection.md)
 es:
   method: tdes
   sigma: 0.03
@@ -48,7 +51,12 @@ es:
   episodes_per_candidate: 1
   action_std: 0.01
   gamma: 0.99
-  eval_every: 20
+  # every step weighs the same, and the refined policy is the best center on validation (fixed
+  # from open_drawer and reach, confirmed on peg_insert seeds 103-105:
+  # docs/experiments/refinement-confirmation.md)
+  fitness: return
+  select: best_validation
+  eval_every: 5
 eval:
-  episodes: 200
+  episodes: 100             # validation episodes of every center and PPO evaluation
   seed: 1000000
