@@ -9,7 +9,7 @@ are given into --out-dir under fixed names.
   runs      --results R.csv                per-run success by task and method (Fig. 6)
   curves    --ppo P.jsonl [--es E.jsonl]   learning curves: PPO then ES on one env-step axis,
             (repeat per seed, in order)    one line per seed, the handoff marked
-  sampler   --draws LAW=FILE ... --sigma S sampler histogram over the exact density (Fig. 4)
+  sampler   --draws F --density D ...    sampler histograms over the exact densities (Fig. 4)
   variance  --diagnostic V.json            estimator variance reduction per law (Fig. 5)
   all       --out-dir D [any inputs above]
 
@@ -28,16 +28,15 @@ Input fields read (anything else in a line is ignored):
     (a PPO-only run continuing to the full budget) are drawn faded. An ES run whose first
     env_steps lies before the first PPO line is rejected (stage-local step counts).
   sampler draws: one number per line (tdes-refine --sample-noise N), sigma times a base draw u;
-    laws triangular, gaussian, gaussian_matched, uniform, truncated_gaussian (N(0, s^2)
-    truncated to [-1, 1], s = --truncated-std), beta (symmetric Beta(a, a) mapped to [-1, 1],
-    a = --beta-alpha), raised_cosine ((1 + cos(pi u)) / 2 on [-1, 1]).
+    the density of the same config's law (tdes-refine --law-density N, with the same --config and
+    --set): format, law, bounded, sigma, x, density. The laws and their densities live in the C++
+    code only (lib/tdes/es/perturbation.cc), so a new law needs nothing here.
   variance diagnostic JSON: see docs/stats.md ("The variance diagnostic").
 """
 
 import argparse
 import csv
 import json
-import math
 import os
 import sys
 
@@ -46,10 +45,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-LAWS = ("triangular", "gaussian", "gaussian_matched", "uniform", "truncated_gaussian", "beta",
-        "raised_cosine")
-
 
 class InputError(Exception):
     pass
@@ -258,32 +253,6 @@ def plot_curves(ppo_paths, es_paths, labels, stem):
 
 # --- Fig. 4: sampler histograms --------------------------------------------------------------
 
-def law_density(law, u, truncated_std, beta_alpha):
-    """Density of the base draw u (bounded laws live on [-1, 1])."""
-    inside = (np.abs(u) <= 1.0).astype(float)
-    if law == "triangular":
-        return np.clip(1.0 - np.abs(u), 0.0, None)
-    if law == "uniform":
-        return 0.5 * inside
-    if law == "gaussian":
-        return np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
-    if law == "gaussian_matched":
-        var = 1.0 / 6.0
-        return np.exp(-0.5 * u * u / var) / math.sqrt(2 * math.pi * var)
-    if law == "truncated_gaussian":
-        s = truncated_std
-        z = math.erf(1.0 / (s * math.sqrt(2.0)))  # mass of N(0, s^2) inside [-1, 1]
-        return inside * np.exp(-0.5 * (u / s) ** 2) / (s * math.sqrt(2 * math.pi) * z)
-    if law == "beta":
-        a = beta_alpha
-        log_b = 2 * math.lgamma(a) - math.lgamma(2 * a)
-        w = np.clip((1.0 + u) / 2.0, 1e-300, 1.0) * np.clip((1.0 - u) / 2.0, 1e-300, 1.0)
-        return inside * np.exp((a - 1.0) * np.log(w) - log_b) / 2.0
-    if law == "raised_cosine":
-        return inside * 0.5 * (1.0 + np.cos(np.pi * u))
-    raise InputError(f"unknown law '{law}' (valid: {', '.join(LAWS)})")
-
-
 def read_draws(path):
     values = []
     try:
@@ -303,39 +272,45 @@ def read_draws(path):
     return np.array(values)
 
 
-def plot_sampler(draw_specs, sigma, truncated_std, beta_alpha, stem):
-    if not draw_specs:
-        raise InputError("sampler needs at least one --draws LAW=FILE")
-    if not sigma > 0:
-        raise InputError(f"--sigma must be positive, got {sigma}")
-    specs = []
-    for spec in draw_specs:
-        law, sep, path = spec.partition("=")
-        if not sep or law not in LAWS:
-            raise InputError(f"--draws '{spec}': expected LAW=FILE with LAW one of "
-                             f"{', '.join(LAWS)}")
-        specs.append((law, read_draws(path), path))
+def read_density(path):
+    d = read_json(path)
+    if d.get("format") != "tdes-law-density":
+        raise InputError(f"{path}: format '{d.get('format')}', expected 'tdes-law-density' "
+                         "(tdes-refine --law-density N)")
+    x = np.array(need(d, "x", path), dtype=float)
+    f = np.array(need(d, "density", path), dtype=float)
+    if x.size < 2 or x.size != f.size:
+        raise InputError(f"{path}: x and density must be lists of the same length >= 2")
+    return need(d, "law", path), bool(need(d, "bounded", path)), float(need(d, "sigma", path)), x, f
+
+
+def plot_sampler(draw_files, density_files, stem):
+    """Each --draws file against the exact density its --density file gives (same order)."""
+    if not draw_files:
+        raise InputError("sampler needs at least one --draws FILE with its --density FILE")
+    if len(draw_files) != len(density_files):
+        raise InputError(f"{len(draw_files)} --draws files but {len(density_files)} --density "
+                         "files: give one density per draws file, in the same order")
+    specs = [(read_draws(dp),) + read_density(fp) + (dp,)
+             for dp, fp in zip(draw_files, density_files)]
     cols = min(4, len(specs))
     rows = (len(specs) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
     for ax in axes.flat[len(specs):]:
         ax.axis("off")
-    for ax, (law, x, path) in zip(axes.flat, specs):
-        bounded = law not in ("gaussian", "gaussian_matched")
+    for ax, (x, law, bounded, sigma, grid, density, path) in zip(axes.flat, specs):
         if bounded and np.max(np.abs(x)) > sigma * (1 + 1e-9):
             raise InputError(f"{path}: a {law} draw {np.max(np.abs(x)):.6g} exceeds sigma "
-                             f"{sigma:g} (wrong --sigma or law?)")
-        half = sigma if bounded else 4.0 * sigma
+                             f"{sigma:g} of its density file (another sigma or law?)")
+        half = float(np.max(np.abs(grid)))
         ax.hist(x, bins=60, range=(-half, half), density=True, color="0.75", edgecolor="0.5",
                 lw=0.3, label=f"{x.size} draws")
-        grid = np.linspace(-half, half, 801)
-        ax.plot(grid, law_density(law, grid / sigma, truncated_std, beta_alpha) / sigma,
-                color="C3", lw=1.5, label="exact density")
-        ax.set_title(law, fontsize=10)
+        ax.plot(grid, density, color="C3", lw=1.5, label="exact density")
+        ax.set_title(f"{law} (sigma = {sigma:g})", fontsize=10)
         ax.set_xlabel(r"$\sigma u$")
         ax.tick_params(labelsize=7)
     axes.flat[0].legend(fontsize=7)
-    fig.suptitle(f"Perturbation samplers at sigma = {sigma:g}")
+    fig.suptitle("Perturbation samplers")
     fig.tight_layout()
     save(fig, stem)
 
@@ -409,15 +384,11 @@ def main(argv=None):
             p.add_argument("--label", action="append", default=[], help="name per run")
         if "sampler" in required or not required:
             p.add_argument("--draws", action="append", default=[],
-                           required="sampler" in required, metavar="LAW=FILE",
-                           help="sampler draws of one law (repeat per law)")
-            p.add_argument("--sigma", type=float, default=0.0125,
-                           help="sigma the draws were made with (default 0.0125)")
-            p.add_argument("--truncated-std", type=float, default=0.5,
-                           help="truncated_gaussian: std of the normal before truncation to "
-                                "[-1, 1] (default 0.5)")
-            p.add_argument("--beta-alpha", type=float, default=2.0,
-                           help="beta: shape a of the symmetric Beta(a, a) (default 2)")
+                           required="sampler" in required, metavar="FILE",
+                           help="tdes-refine --sample-noise output of one law (repeat per law)")
+            p.add_argument("--density", action="append", default=[], metavar="FILE",
+                           help="tdes-refine --law-density output of the same config, one per "
+                                "--draws, same order")
         if "variance" in required or not required:
             p.add_argument("--diagnostic", required="variance" in required,
                            help="variance diagnostic JSON")
@@ -443,7 +414,7 @@ def main(argv=None):
         elif args.cmd == "curves":
             plot_curves(args.ppo, args.es, args.label, args.out)
         elif args.cmd == "sampler":
-            plot_sampler(args.draws, args.sigma, args.truncated_std, args.beta_alpha, args.out)
+            plot_sampler(args.draws, args.density, args.out)
         elif args.cmd == "variance":
             plot_variance(args.diagnostic, args.out)
         else:
@@ -459,8 +430,7 @@ def main(argv=None):
                 plot_curves(args.ppo, args.es, args.label, os.path.join(d, "learning_curves"))
                 done += 1
             if args.draws:
-                plot_sampler(args.draws, args.sigma, args.truncated_std, args.beta_alpha,
-                             os.path.join(d, "sampler_histograms"))
+                plot_sampler(args.draws, args.density, os.path.join(d, "sampler_histograms"))
                 done += 1
             if args.diagnostic:
                 plot_variance(args.diagnostic, os.path.join(d, "variance_reduction"))

@@ -1,5 +1,6 @@
 // tdes-refine: ES refinement of a checkpoint (see tdes/exp/refine.h); also the noise sampler
-// (--sample-noise) and the estimator-variance diagnostic (--diagnose-variance).
+// (--sample-noise), the laws' exact densities (--law-density) and the estimator-variance
+// diagnostic (--diagnose-variance).
 // Built with TDES_WITH_MPI, `mpirun -np P tdes-refine ...` splits the population over ranks.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -17,10 +18,11 @@
 #include "tdes/core/error.h"
 #include "tdes/core/files.h"
 #include "tdes/core/resources.h"
-#include "tdes/env/task_config.h"
 #include "tdes/es/mpi_communicator.h"
+#include "tdes/es/perturbation.h"
 #include "tdes/es/refine_config.h"
 #include "tdes/exp/refine.h"
+#include "tdes/exp/run_config.h"
 #include "tdes/exp/variance_diagnostic.h"
 
 #ifdef TDES_WITH_MPI
@@ -36,14 +38,15 @@ struct MpiSession {
 };
 #endif
 
-// --sample-noise: the law and sigma come from the config (or the defaults): the task does not
-// matter
-int PrintNoise(const std::string& config_file, const std::vector<std::string>& sets, std::int64_t n,
-               bool print) {
-  const tdes::Config cfg =
-      config_file.empty()
-          ? tdes::ParseConfig("task: reach\n", "<defaults>", sets, tdes::CheckTaskConfig)
-          : tdes::LoadConfig(config_file, sets, tdes::CheckTaskConfig);
+// --sample-noise and --law-density: the law and sigma come from the config (or the defaults):
+// the task does not matter
+tdes::Config LawConfig(const std::string& config_file, const std::vector<std::string>& sets) {
+  return config_file.empty()
+             ? tdes::ParseConfig("task: reach\n", "<defaults>", sets, tdes::CheckRunConfig)
+             : tdes::LoadConfig(config_file, sets, tdes::CheckRunConfig);
+}
+
+int PrintNoise(const tdes::Config& cfg, std::int64_t n, bool print) {
   const std::vector<double> draws = tdes::SampleNoise(cfg, n);
   if (print) {
     for (double x : draws) std::printf("%.17g\n", x);
@@ -83,13 +86,19 @@ int main(int argc, char** argv) {
   std::string from, method, json_out;
   int diagnose = 0;
   std::int64_t sample_noise = 0;
+  int law_density = 0;
   app.add_option("--from", from, "parent checkpoint (PPO or refined)");
   std::string methods;
-  for (const std::string& m : tdes::kEsMethods) methods += (methods.empty() ? "" : ", ") + m;
+  for (const std::string& m : tdes::PerturbationLaw::MethodNames()) {
+    methods += (methods.empty() ? "" : ", ") + m;
+  }
   app.add_option("--method", method, "es.method: " + methods);
   cli.AddTo(app, "runs/<task>-<method>-seed<seed>");
   auto* noise_opt = app.add_option("--sample-noise", sample_noise,
                                    "print N draws of sigma x u of the configured law and exit");
+  auto* density_opt = app.add_option(
+      "--law-density", law_density,
+      "print the configured law's exact density of sigma x u at N points as JSON and exit");
   auto* diag_opt =
       app.add_option("--diagnose-variance", diagnose,
                      "K gradient estimates per law at --from; JSON to --json or stdout");
@@ -101,11 +110,17 @@ int main(int argc, char** argv) {
     if (!method.empty()) cli.sets.push_back("es.method=" + method);
     const std::vector<std::string> sets = cli.Overrides();
 
+    const bool prints = comm == nullptr || comm->rank() == 0;
     if (noise_opt->count() > 0) {
-      return PrintNoise(cli.config_file, sets, sample_noise, comm == nullptr || comm->rank() == 0);
+      return PrintNoise(LawConfig(cli.config_file, sets), sample_noise, prints);
+    }
+    if (density_opt->count() > 0) {
+      const auto j = tdes::LawDensity(LawConfig(cli.config_file, sets), law_density);
+      if (prints) std::printf("%s\n", j.dump().c_str());
+      return 0;
     }
 
-    const tdes::Config cfg = tdes::LoadConfig(cli.ConfigFile(), sets, tdes::CheckTaskConfig);
+    const tdes::Config cfg = tdes::LoadConfig(cli.ConfigFile(), sets, tdes::CheckRunConfig);
 
     if (diag_opt->count() > 0) return WriteVarianceDiagnostic(cfg, from, diagnose, json_out);
 

@@ -11,19 +11,26 @@
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
 #include "tdes/core/resources.h"
-#include "tdes/env/task_config.h"
+#include "tdes/exp/run_config.h"
 #include "tdes/exp/train.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"tdes-train: PPO pretraining with checkpoints, handoff and resume", "tdes-train"};
   tdes::RunCommandLine cli;
   cli.AddTo(app, "runs/<task>-seed<seed>");
+  auto* keys_opt = app.add_flag("--config-keys",
+                                "print every config key with its default, bounds and meaning "
+                                "(docs/config-keys.md) and exit");
 
   return tdes::RunApp(app, argc, argv, [&] {
     tdes::SetLogLevel(cli.log_level);
+    if (keys_opt->count() > 0) {
+      std::fputs(tdes::ConfigKeysMarkdown().c_str(), stdout);
+      return 0;
+    }
     tdes::TrainOptions options;
     const std::string config_file = cli.ConfigFile();
-    options.config = tdes::LoadConfig(config_file, cli.Overrides(), tdes::CheckTaskConfig);
+    options.config = tdes::LoadConfig(config_file, cli.Overrides(), tdes::CheckRunConfig);
     options.out = cli.out.empty()
                       ? std::filesystem::path("runs") /
                             (options.config.task + "-seed" + std::to_string(options.config.seed))

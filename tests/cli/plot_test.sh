@@ -17,36 +17,19 @@ export MPLCONFIGDIR=$tmp/mpl
 "$build/tdes-eval" --log-level warn stats --results "$data/fixture.csv" --baseline ppo \
   --reps 500 --profile-reps 200 --json "$tmp/stats.json" >/dev/null || { echo "FAIL stats"; exit 1; }
 
-# sampler draws: sigma times a base draw of each law (NumPy, fixed seed), one number per line
-"$py" - "$tmp" <<'EOF' || { echo "FAIL draws"; exit 1; }
-import sys, numpy as np
-rng, sigma, n = np.random.default_rng(0), 0.0125, 3000
-def raised_cosine(k):
-    # rejection sampling from the uniform envelope
-    out = []
-    while len(out) < k:
-        u = rng.uniform(-1, 1, k)
-        out.extend(u[rng.uniform(0, 1, k) < 0.5 * (1 + np.cos(np.pi * u))])
-    return np.array(out[:k])
-def truncated(k, s=0.5):
-    u = rng.normal(0, s, 4 * k)
-    return u[np.abs(u) <= 1][:k]
-draws = {"triangular": rng.uniform(size=n) - rng.uniform(size=n),
-         "gaussian": rng.normal(size=n), "gaussian_matched": rng.normal(0, 6 ** -0.5, n),
-         "uniform": rng.uniform(-1, 1, n), "truncated_gaussian": truncated(n),
-         "beta": 2 * rng.beta(2, 2, n) - 1, "raised_cosine": raised_cosine(n)}
-for law, u in draws.items():
-    np.savetxt(f"{sys.argv[1]}/{law}.txt", sigma * u, fmt="%.9g")
-EOF
+# sampler draws and exact densities of each method from the real tool (the laws live in C++ only)
 draws=()
-for law in triangular gaussian gaussian_matched uniform truncated_gaussian beta raised_cosine; do
-  draws+=(--draws "$law=$tmp/$law.txt")
+for m in tdes gaussian gaussian_matched uniform truncated_gaussian beta raised_cosine; do
+  "$build/tdes-refine" --sample-noise 3000 --set es.method=$m >"$tmp/$m.txt" &&
+    "$build/tdes-refine" --law-density 401 --set es.method=$m >"$tmp/$m.json" ||
+    { echo "FAIL draws $m"; exit 1; }
+  draws+=(--draws "$tmp/$m.txt" --density "$tmp/$m.json")
 done
 
 "$py" "$plot" all --out-dir "$tmp/figs" --stats "$tmp/stats.json" --results "$data/fixture.csv" \
   --ppo "$data/ppo_metrics_seed0.jsonl" --es "$data/es_metrics_seed0.jsonl" \
   --ppo "$data/ppo_metrics_seed1.jsonl" --es "$data/es_metrics_seed1.jsonl" \
-  "${draws[@]}" --sigma 0.0125 --diagnostic "$data/variance_diagnostic.json" \
+  "${draws[@]}" --diagnostic "$data/variance_diagnostic.json" \
   >"$tmp/out" 2>"$tmp/err" || { echo "FAIL plot.py all:"; cat "$tmp/err"; fail=1; }
 for fig in performance_profiles per_run_success learning_curves sampler_histograms \
     variance_reduction; do
@@ -77,8 +60,12 @@ expect_bad() {
   fi
 }
 printf '0.001\n0.5\n' >"$tmp/wide.txt"
-expect_bad too_wide "exceeds sigma" sampler --draws "triangular=$tmp/wide.txt" --out "$tmp/x"
-expect_bad bad_law "expected LAW=FILE" sampler --draws "cauchy=$tmp/wide.txt" --out "$tmp/x"
+expect_bad too_wide "exceeds sigma" sampler --draws "$tmp/wide.txt" --density "$tmp/tdes.json" \
+  --out "$tmp/x"
+expect_bad no_density "1 --draws files but 0 --density files" sampler --draws "$tmp/wide.txt" \
+  --out "$tmp/x"
+expect_bad not_density "expected 'tdes-law-density'" sampler --draws "$tmp/tdes.txt" \
+  --density "$tmp/stats.json" --out "$tmp/x"
 expect_bad missing "cannot read $tmp/none.json" variance --diagnostic "$tmp/none.json" --out "$tmp/x"
 expect_bad mismatch "2 --ppo files but 1 --es files" curves --ppo "$data/ppo_metrics_seed0.jsonl" \
   --ppo "$data/ppo_metrics_seed1.jsonl" --es "$data/es_metrics_seed0.jsonl" --out "$tmp/x"

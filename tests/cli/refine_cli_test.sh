@@ -34,6 +34,9 @@ expect_usage sigma_min "${common[@]}" --set es.sigma_min=0.5
 expect_usage pairs "${common[@]}" --set es.pairs=0
 expect_usage truncated_std "${common[@]}" --set es.truncated_std=0
 expect_usage method "${common[@]}" --method cauchy
+grep -q "es.method: expected one of tdes, gaussian" "$work/err.txt" || fail "method: $(cat "$work/err.txt")"
+expect_usage law_density --law-density 1
+grep -q "law-density N needs N in \[2, 1000000\], got 1" "$work/err.txt" || fail "law density: $(cat "$work/err.txt")"
 expect_usage shapes "${common[@]}" --set 'ppo.actor.hidden=[16]'
 expect_usage task "${common[@]}" --set task=lift_cube
 expect_usage missing --config "$cfg" --from "$work/none.ckpt" --out "$work/bad"

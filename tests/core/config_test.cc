@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include "tdes/core/error.h"
 #include "tdes/env/registry.h"
@@ -85,8 +87,6 @@ TEST(Config, EsRules) {
                 .find("es.sigma_min: expected at most es.sigma"),
             std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {pairs: 0}\n").find("es.pairs"), std::string::npos);
-  EXPECT_NE(ErrorOf("task: reach\nes: {method: cauchy}\n").find("expected one of tdes, gaussian"),
-            std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {optimizer: rmsprop}\n").find("expected one of sgd, adam"),
             std::string::npos);
   EXPECT_NE(ErrorOf("task: reach\nes: {learning_rate_schedule: cosine}\n")
@@ -97,15 +97,10 @@ TEST(Config, EsRules) {
           .es.learning_rate_schedule,
       "sigma");
   EXPECT_NE(ErrorOf("task: reach\nes: {beta: 0}\n").find("es.beta"), std::string::npos);
-  for (const auto& m : kEsMethods) {
-    EXPECT_EQ(ErrorOf("task: reach\nes: {method: " + m + "}\n"), "") << m;
-  }
-  // the law's name is accepted and read as the method it names
-  EXPECT_EQ(
-      ParseConfig("task: reach\nes: {method: triangular}\n", "t", {}, CheckTaskConfig).es.method,
-      "tdes");
-  EXPECT_EQ(ParseConfig("task: reach\n", "t", {"es.method=triangular"}, CheckTaskConfig).es.method,
-            "tdes");
+  // core knows no perturbation law: es.method is checked by CheckEsMethod
+  // (tests/exp/run_config_test.cc)
+  EXPECT_EQ(ParseConfig("task: reach\nes: {method: cauchy}\n", "t", {}, CheckTaskConfig).es.method,
+            "cauchy");
 }
 
 TEST(Config, FitnessSelectionAndEvalPlateau) {
@@ -350,6 +345,51 @@ TEST(Config, EsCheckpointEveryIsValidatedAndRoundTrips) {
   EXPECT_EQ(ParseConfig(ConfigToYaml(c), "resolved.yaml", {}, CheckTaskConfig).es.checkpoint_every,
             3);
   EXPECT_EQ(ParseConfig("task: reach\n", "test.yaml", {}, CheckTaskConfig).es.checkpoint_every, 10);
+}
+
+// the object leaves of a resolved config's JSON: one per key
+int CountKeys(const nlohmann::json& j) {
+  if (!j.is_object()) return 1;
+  int n = 0;
+  for (const auto& item : j.items()) n += CountKeys(item.value());
+  return n;
+}
+
+TEST(Config, EveryKeyHasOneSchemaLineWithItsDefaultBoundsAndMeaning) {
+  const std::vector<ConfigKey> keys = ConfigKeys();
+  const Config defaults = ParseConfig("task: reach\n", "t", {}, CheckTaskConfig);
+  const nlohmann::json resolved = ConfigToJson(defaults);
+  EXPECT_EQ(static_cast<int>(keys.size()), CountKeys(resolved));
+  std::set<std::string> seen;
+  for (const ConfigKey& k : keys) {
+    EXPECT_TRUE(seen.insert(k.path).second) << k.path;
+    EXPECT_FALSE(k.accepts.empty()) << k.path;
+    EXPECT_GE(k.doc.size(), 10u) << k.path;
+    if (k.path == "task") continue;  // required: no default
+    // the default shown is the code's: setting it changes nothing
+    EXPECT_EQ(ConfigToJson(ParseConfig("task: reach\n", "t", {k.path + "=" + k.default_value},
+                                       CheckTaskConfig)),
+              resolved)
+        << k.path << " = " << k.default_value;
+  }
+  // a wrong value's message states the bound the table shows
+  for (const ConfigKey& k : keys) {
+    if (k.path != "ppo.gamma" && k.path != "es.pairs") continue;
+    EXPECT_NE(ErrorOf("task: reach\n", {k.path + "=-5"}).find("expected " + k.accepts),
+              std::string::npos)
+        << k.path;
+  }
+  const std::string table = ConfigKeysMarkdown();
+  EXPECT_NE(table.find("| `es.pairs` | `32` | an integer in [1, 1048576] |"), std::string::npos);
+  // a '|' inside a cell is escaped, so every row has the header's five bars
+  std::istringstream lines(table);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| `", 0) != 0) continue;
+    int bars = 0;
+    for (std::size_t i = 0; i < line.size(); ++i)
+      bars += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
+    EXPECT_EQ(bars, 5) << line;
+  }
 }
 
 TEST(Config, ShippedConfigsLoad) {

@@ -11,6 +11,7 @@
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
 #include "tdes/env/task_config.h"
+#include "tdes/es/perturbation.h"
 
 namespace tdes {
 namespace {
@@ -65,6 +66,33 @@ TEST(RefineConfig, SampledVarianceFollowsTruncatedStd) {
   }
   // s = 4 is close to uniform (variance 1/3), s = 0.2 close to N(0, 0.04)
   EXPECT_NEAR(previous, 1.0 / 3.0, 0.03);
+}
+
+// --law-density: the exact density of sigma u that plot.py draws, for every law: it integrates to
+// one over a bounded law's support (to the mass within 4 sigma otherwise) and is the law's own
+TEST(RefineConfig, LawDensityIsTheLawsDensityOfSigmaU) {
+  for (const std::string& method : PerturbationLaw::MethodNames()) {
+    const Config c = ParseConfig("task: reach\nes: {method: " + method + ", sigma: 0.02}\n", "t",
+                                 {}, CheckTaskConfig);
+    const nlohmann::json j = LawDensity(c, 4001);
+    const PerturbationLaw law = PerturbationLaw::FromName(method);
+    EXPECT_EQ(j["format"], "tdes-law-density");
+    EXPECT_EQ(j["method"], method);
+    EXPECT_EQ(j["law"], law.name());
+    EXPECT_EQ(j["bounded"], law.bounded());
+    const std::vector<double> x = j["x"], f = j["density"];
+    ASSERT_EQ(x.size(), 4001u);
+    const double half = law.bounded() ? 0.02 : 0.08;
+    EXPECT_DOUBLE_EQ(x.front(), -half) << method;
+    EXPECT_DOUBLE_EQ(x.back(), half) << method;
+    double area = 0.0;
+    for (std::size_t i = 1; i < x.size(); ++i) area += 0.5 * (f[i] + f[i - 1]) * (x[i] - x[i - 1]);
+    const double mass = law.bounded() ? 1.0 : law.Cdf(4.0) - law.Cdf(-4.0);
+    EXPECT_NEAR(area, mass, 2e-4) << method;
+    EXPECT_DOUBLE_EQ(f[2000], law.Density(x[2000] / 0.02) / 0.02) << method;
+  }
+  const Config c = ParseConfig("task: reach\n", "t", {}, CheckTaskConfig);
+  EXPECT_THROW(LawDensity(c, 1), UsageError);
 }
 
 }  // namespace

@@ -18,9 +18,9 @@
 #include "tdes/core/config.h"
 #include "tdes/core/error.h"
 #include "tdes/core/hash.h"
-#include "tdes/env/task_config.h"
 #include "tdes/eval/results_csv.h"
 #include "tdes/eval/stats.h"
+#include "tdes/exp/run_config.h"
 
 namespace tdes::fuzz {
 
@@ -35,17 +35,17 @@ inline void ConfigInput(std::string_view input) {
   }
   Config c;
   try {
-    c = ParseConfig(yaml, "fuzz.yaml", sets, CheckTaskConfig);
+    c = ParseConfig(yaml, "fuzz.yaml", sets, CheckRunConfig);
   } catch (const UsageError&) {
     return;
   }
   // what run folders and checkpoints store (config.yaml, the checkpoints' JSON) reads back as the
   // same config; refusing it (UsageError) is a defect too
   const nlohmann::json resolved = ConfigToJson(c);
-  if (ConfigToJson(ConfigFromJson(resolved, "fuzz.json", CheckTaskConfig)) != resolved) {
+  if (ConfigToJson(ConfigFromJson(resolved, "fuzz.json", CheckRunConfig)) != resolved) {
     throw std::logic_error("the resolved config does not round-trip through JSON");
   }
-  if (ConfigToJson(ParseConfig(ConfigToYaml(c), "config.yaml", {}, CheckTaskConfig)) != resolved) {
+  if (ConfigToJson(ParseConfig(ConfigToYaml(c), "config.yaml", {}, CheckRunConfig)) != resolved) {
     throw std::logic_error("the resolved config does not round-trip through config.yaml");
   }
 }

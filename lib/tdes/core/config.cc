@@ -168,14 +168,15 @@ std::vector<double> PerDimension(const Ctx& ctx, const YAML::Node& n, const std:
   }
   return v;
 }
+std::string IntRange(std::int64_t lo, std::int64_t hi) {
+  return hi == std::numeric_limits<int>::max()
+             ? "an integer >= " + std::to_string(lo)
+             : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+}
 int IntAtLeast(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::int64_t lo,
                std::int64_t hi = std::numeric_limits<int>::max()) {
   const std::int64_t x = ReadInt(ctx, n, path);
-  const std::string expected =
-      hi == std::numeric_limits<int>::max()
-          ? "an integer >= " + std::to_string(lo)
-          : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  Require(ctx, n, path, x >= lo && x <= hi, expected, std::to_string(x));
+  Require(ctx, n, path, x >= lo && x <= hi, IntRange(lo, hi), std::to_string(x));
   return static_cast<int>(x);
 }
 
@@ -188,8 +189,9 @@ std::int64_t Int64AtLeast(const Ctx& ctx, const YAML::Node& n, const std::string
 }
 
 // seeds take the whole unsigned 64-bit range
+const char* const kSeedRange = "an integer in [0, 18446744073709551615]";
 std::uint64_t ReadSeed(const Ctx& ctx, const YAML::Node& n, const std::string& path) {
-  const std::string range = "an integer in [0, 18446744073709551615]";
+  const std::string range = kSeedRange;
   if (n.IsScalar()) {
     const std::string& t = n.Scalar();
     std::uint64_t v = 0;
@@ -207,15 +209,21 @@ std::uint64_t ReadSeed(const Ctx& ctx, const YAML::Node& n, const std::string& p
 // --- the schema: every config key once, in the order of the resolved YAML -----------------------
 //
 // A Field binds a key path to its member of Config (KEY(ppo.clip) gives both), to the reader that
-// parses and range-checks it (its message names the bound) and, through the member's type, to its
-// YAML text and JSON value. Sections come from the paths; a key is added with one line here and its
-// member (with its default) in config.h.
+// parses and range-checks it (its message names the bound, its `accepts` is the same bound for the
+// key table), to its doc line and, through the member's type, to its YAML text and JSON value.
+// Sections come from the paths; a key is added with one line here and its member (with its
+// default) in config.h. ConfigKeys() renders the table in docs/config-keys.md from these lines.
 
 template <typename T>
-using Reader = std::function<T(const Ctx&, const YAML::Node&, const std::string&)>;
+struct Reader {
+  std::function<T(const Ctx&, const YAML::Node&, const std::string&)> read;
+  std::string accepts;  // what the key takes, as the reader's messages name it
+};
 
 struct Field {
   std::string path;
+  std::string accepts;
+  std::string doc;
   std::function<void(const Ctx&, const YAML::Node&, const std::string&, Config&)> read;
   std::function<std::string(const Config&)> yaml;
   std::function<nlohmann::json(const Config&)> json;
@@ -243,19 +251,21 @@ std::string Yaml(const std::vector<T>& x) {
 
 // `get` is a generic lambda returning the member of a Config (const or not)
 template <typename Get, typename T>
-Field MakeField(std::string path, Get get, Reader<T> read) {
+Field MakeField(std::string path, Get get, Reader<T> reader, std::string doc) {
   return {std::move(path),
-          [get, read](const Ctx& ctx, const YAML::Node& n, const std::string& p, Config& c) {
-            get(c) = read(ctx, n, p);
-          },
+          reader.accepts,
+          std::move(doc),
+          [get, read = reader.read](const Ctx& ctx, const YAML::Node& n, const std::string& p,
+                                    Config& c) { get(c) = read(ctx, n, p); },
           [get](const Config& c) { return Yaml(get(c)); },
           [get](const Config& c) { return nlohmann::json(get(c)); }};
 }
 
 // one value for every action dimension or one per dimension: a single value prints as a scalar
 template <typename Get>
-Field ScalarOrListField(std::string path, Get get, Reader<std::vector<double>> read) {
-  Field f = MakeField(std::move(path), get, read);
+Field ScalarOrListField(std::string path, Get get, Reader<std::vector<double>> read,
+                        std::string doc) {
+  Field f = MakeField(std::move(path), get, std::move(read), std::move(doc));
   f.yaml = [get](const Config& c) {
     const std::vector<double>& v = get(c);
     return v.size() == 1 ? Num(v[0]) : List(v);
@@ -272,128 +282,195 @@ Field ScalarOrListField(std::string path, Get get, Reader<std::vector<double>> r
 
 // readers, by bound
 Reader<double> NumberIn(double lo, double hi, bool open_low, const std::string& shown) {
-  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
-    const double x = ReadDouble(ctx, n, p);
-    Require(ctx, n, p, (open_low ? x > lo : x >= lo) && x <= hi, "a number in " + shown, Num(x));
-    return x;
-  };
+  return {[=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+            const double x = ReadDouble(ctx, n, p);
+            Require(ctx, n, p, (open_low ? x > lo : x >= lo) && x <= hi, "a number in " + shown,
+                    Num(x));
+            return x;
+          },
+          "a number in " + shown};
 }
-Reader<double> PositiveNumber() { return Positive; }
-Reader<double> NonNegativeNumber() { return NonNegative; }
-Reader<double> UnitNumber() { return Unit; }
-Reader<double> HalfOpenUnitNumber() { return HalfOpenUnit; }
+Reader<double> PositiveNumber() { return {Positive, "a number > 0"}; }
+Reader<double> NonNegativeNumber() { return {NonNegative, "a number >= 0"}; }
+Reader<double> UnitNumber() { return {Unit, "a number in [0, 1]"}; }
+Reader<double> HalfOpenUnitNumber() { return {HalfOpenUnit, "a number in (0, 1]"}; }
 Reader<int> IntIn(std::int64_t lo, std::int64_t hi = std::numeric_limits<int>::max()) {
-  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
-    return IntAtLeast(ctx, n, p, lo, hi);
-  };
+  return {[=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+            return IntAtLeast(ctx, n, p, lo, hi);
+          },
+          IntRange(lo, hi)};
 }
 Reader<std::int64_t> Int64From(std::int64_t lo, std::string note = "") {
-  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
-    return Int64AtLeast(ctx, n, p, lo, note);
-  };
+  return {[=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+            return Int64AtLeast(ctx, n, p, lo, note);
+          },
+          "an integer >= " + std::to_string(lo) + note};
 }
-Reader<std::uint64_t> Seed() { return ReadSeed; }
-Reader<bool> Flag() { return ReadBool; }
+Reader<std::uint64_t> Seed() { return {ReadSeed, kSeedRange}; }
+Reader<bool> Flag() { return {ReadBool, "true or false"}; }
 Reader<std::string> OneOf(std::vector<std::string> valid) {
-  return [valid = std::move(valid)](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
-    return ReadChoice(ctx, n, p, valid);
-  };
+  const std::string accepts = "one of " + Choices(valid);
+  return {[valid = std::move(valid)](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+            return ReadChoice(ctx, n, p, valid);
+          },
+          accepts};
 }
-Reader<std::string> AnyString() { return ReadString; }
+Reader<std::string> AnyString(std::string accepts) { return {ReadString, std::move(accepts)}; }
 Reader<std::vector<int>> LayerSizes() {
-  return [](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
-    if (!n.IsSequence() || n.size() == 0) {
-      ctx.Fail(n, p, "expected a non-empty list of layer sizes, got " + Shown(n));
-    }
-    std::vector<int> sizes;
-    for (std::size_t k = 0; k < n.size(); ++k) {
-      sizes.push_back(IntAtLeast(ctx, n[k], p + "[" + std::to_string(k) + "]", 1, 65536));
-    }
-    return sizes;
-  };
+  return {[](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+            if (!n.IsSequence() || n.size() == 0) {
+              ctx.Fail(n, p, "expected a non-empty list of layer sizes, got " + Shown(n));
+            }
+            std::vector<int> sizes;
+            for (std::size_t k = 0; k < n.size(); ++k) {
+              sizes.push_back(IntAtLeast(ctx, n[k], p + "[" + std::to_string(k) + "]", 1, 65536));
+            }
+            return sizes;
+          },
+          "a non-empty list of integers in [1, 65536]"};
 }
 Reader<std::vector<double>> PerDimensionOf(double (*read)(const Ctx&, const YAML::Node&,
                                                           const std::string&),
                                            std::string expected, bool allow_empty) {
-  return [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
-    std::vector<double> v = PerDimension(ctx, n, p, read, expected);
-    if (v.empty() && !allow_empty) {
-      ctx.Fail(n, p, "expected " + expected + " or a list of them, got an empty list");
-    }
-    return v;
-  };
-}
-// "triangular", the law's name, is an alias of the method tdes (docs/es.md)
-Reader<std::string> EsMethod() {
-  return [](const Ctx& ctx, const YAML::Node& n, const std::string& p) -> std::string {
-    return ReadString(ctx, n, p) == "triangular" ? "tdes" : ReadChoice(ctx, n, p, kEsMethods);
-  };
+  return {
+      [=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
+        std::vector<double> v = PerDimension(ctx, n, p, read, expected);
+        if (v.empty() && !allow_empty) {
+          ctx.Fail(n, p, "expected " + expected + " or a list of them, got an empty list");
+        }
+        return v;
+      },
+      expected + ", or a list of one per action dimension" + (allow_empty ? " ([] = none)" : "")};
 }
 
 const std::vector<Field>& Fields() {
   static const std::vector<Field> fields = {
-      MakeField(KEY(task), AnyString()),
-      MakeField(KEY(seed), Seed()),
-      MakeField(KEY(threads), IntIn(0, 4096)),
-      MakeField(KEY(env.num_envs), IntIn(1, 1 << 20)),
-      MakeField(KEY(env.curriculum_env_steps), Int64From(0)),
-      MakeField(KEY(budget.total_env_steps), Int64From(1)),
-      MakeField(KEY(budget.handoff.enabled), Flag()),
-      MakeField(KEY(budget.handoff.success_rate), UnitNumber()),
-      MakeField(KEY(budget.handoff.eval_success_rate), UnitNumber()),
-      MakeField(KEY(budget.handoff.window), IntIn(1)),
-      MakeField(KEY(budget.handoff.plateau_iterations), IntIn(0)),
-      MakeField(KEY(budget.handoff.plateau_env_steps), Int64From(0, " (0 = off)")),
-      MakeField(KEY(budget.handoff.plateau_margin_se), NonNegativeNumber()),
-      MakeField(KEY(budget.handoff.plateau_min_success), UnitNumber()),
-      MakeField(KEY(budget.handoff.max_fraction), HalfOpenUnitNumber()),
-      MakeField(KEY(ppo.steps_per_env), IntIn(1, 100000)),
-      MakeField(KEY(ppo.learning_rate), NumberIn(0.0, 1.0, true, "(0, 1]")),
-      MakeField(KEY(ppo.schedule), OneOf({"adaptive", "fixed", "linear"})),
-      MakeField(KEY(ppo.desired_kl), PositiveNumber()),
-      MakeField(KEY(ppo.gamma), UnitNumber()),
-      MakeField(KEY(ppo.lam), UnitNumber()),
-      MakeField(KEY(ppo.clip), PositiveNumber()),
-      MakeField(KEY(ppo.value_clip), Flag()),
-      MakeField(KEY(ppo.entropy_coef), NonNegativeNumber()),
-      MakeField(KEY(ppo.entropy_decay_start), Int64From(0)),
-      MakeField(KEY(ppo.entropy_decay_steps), Int64From(0, " (0 = constant)")),
-      MakeField(KEY(ppo.entropy_coef_final), NumberIn(-1.0, 1.0, false, "[-1, 1]")),
-      MakeField(KEY(ppo.value_coef), NonNegativeNumber()),
-      MakeField(KEY(ppo.epochs), IntIn(1, 1000)),
-      MakeField(KEY(ppo.minibatches), IntIn(1)),
-      MakeField(KEY(ppo.max_grad_norm), PositiveNumber()),
-      ScalarOrListField(KEY(ppo.init_std), PerDimensionOf(Positive, "a number > 0", false)),
-      MakeField(KEY(ppo.noise_correlation), PerDimensionOf(Unit, "a number in [0, 1]", true)),
-      MakeField(KEY(ppo.normalize_observations), Flag()),
-      MakeField(KEY(ppo.obs_clip), PositiveNumber()),
-      MakeField(KEY(ppo.actor.hidden), LayerSizes()),
-      MakeField(KEY(ppo.actor.activation), OneOf({"elu", "tanh", "relu"})),
-      MakeField(KEY(ppo.critic.hidden), LayerSizes()),
-      MakeField(KEY(ppo.critic.activation), OneOf({"elu", "tanh", "relu"})),
-      MakeField(KEY(ppo.checkpoint_every), IntIn(0)),
-      MakeField(KEY(ppo.eval_every), IntIn(0)),
-      MakeField(KEY(ppo.select), OneOf(kSelectRules)),
-      MakeField(KEY(es.method), EsMethod()),
-      MakeField(KEY(es.beta), PositiveNumber()),
-      MakeField(KEY(es.truncated_std), PositiveNumber()),
-      MakeField(KEY(es.sigma), PositiveNumber()),
-      MakeField(KEY(es.sigma_decay), HalfOpenUnitNumber()),
-      MakeField(KEY(es.sigma_min), PositiveNumber()),
-      MakeField(KEY(es.learning_rate), PositiveNumber()),
-      MakeField(KEY(es.learning_rate_schedule), OneOf({"constant", "sigma"})),
-      MakeField(KEY(es.optimizer), OneOf({"sgd", "adam"})),
-      MakeField(KEY(es.weight_decay), NonNegativeNumber()),
-      MakeField(KEY(es.pairs), IntIn(1, 1 << 20)),
-      MakeField(KEY(es.episodes_per_candidate), IntIn(1, 100000)),
-      MakeField(KEY(es.action_std), NonNegativeNumber()),
-      MakeField(KEY(es.gamma), HalfOpenUnitNumber()),
-      MakeField(KEY(es.fitness), OneOf(kEsFitness)),
-      MakeField(KEY(es.select), OneOf(kSelectRules)),
-      MakeField(KEY(es.eval_every), IntIn(0)),
-      MakeField(KEY(es.checkpoint_every), IntIn(0)),
-      MakeField(KEY(eval.episodes), IntIn(1, 100000000)),
-      MakeField(KEY(eval.seed), Seed()),
+      MakeField(KEY(task), AnyString("a registered task name"),
+                "required: the task (tdes-eval tasks lists them)"),
+      MakeField(KEY(seed), Seed(), "the run's seed: every random stream derives from it"),
+      MakeField(KEY(threads), IntIn(0, 4096),
+                "OpenMP threads; 0 = all cores (results do not depend on it)"),
+      MakeField(KEY(env.num_envs), IntIn(1, 1 << 20), "PPO's parallel environments"),
+      MakeField(KEY(env.curriculum_env_steps), Int64From(0),
+                "the task's reward curriculum applies to every PPO iteration that starts at or "
+                "after this many env steps; refinement and evaluation keep the reward the handoff "
+                "checkpoint was trained on last; 0 = never"),
+      MakeField(KEY(budget.total_env_steps), Int64From(1),
+                "PPO + refinement env steps: the equal-budget unit of comparison"),
+      MakeField(KEY(budget.handoff.enabled), Flag(),
+                "false: PPO runs to the full budget (the PPO-only arm)"),
+      MakeField(KEY(budget.handoff.success_rate), UnitNumber(),
+                "hand off when the rolling training success (sampled actions) reaches this; "
+                "0 = off"),
+      MakeField(KEY(budget.handoff.eval_success_rate), UnitNumber(),
+                "hand off when the periodic mean-action evaluation (ppo.eval_every) reaches "
+                "this success, the success the refiner's near-noiseless candidates start from; "
+                "0 = off"),
+      MakeField(KEY(budget.handoff.window), IntIn(1),
+                "finished training episodes in the rolling success"),
+      MakeField(KEY(budget.handoff.plateau_iterations), IntIn(0),
+                "hand off after this many iterations without a new best rolling return; 0 = off"),
+      MakeField(KEY(budget.handoff.plateau_env_steps), Int64From(0, " (0 = off)"),
+                "hand off once no periodic mean-action evaluation in this many env steps beat the "
+                "best so far by more than plateau_margin_se binomial standard errors; 0 = off"),
+      MakeField(KEY(budget.handoff.plateau_margin_se), NonNegativeNumber(),
+                "the plateau's margin, in binomial standard errors sqrt(p (1 - p) / "
+                "eval.episodes) at the best p"),
+      MakeField(KEY(budget.handoff.plateau_min_success), UnitNumber(),
+                "the plateau counts only once the best evaluation reached this success (a curve "
+                "flat at zero has not started)"),
+      MakeField(KEY(budget.handoff.max_fraction), HalfOpenUnitNumber(),
+                "PPO's share of total_env_steps, always on when handoff is enabled (the paper's "
+                "83:17 split)"),
+      MakeField(KEY(ppo.steps_per_env), IntIn(1, 100000), "rollout length per env and iteration"),
+      MakeField(KEY(ppo.learning_rate), NumberIn(0.0, 1.0, true, "(0, 1]"),
+                "Adam's initial learning rate"),
+      MakeField(KEY(ppo.schedule), OneOf({"adaptive", "fixed", "linear"}),
+                "learning-rate schedule: adaptive (KL-driven, rsl_rl's), fixed, linear decay"),
+      MakeField(KEY(ppo.desired_kl), PositiveNumber(), "the adaptive schedule's target KL"),
+      MakeField(KEY(ppo.gamma), UnitNumber(), "discount of PPO's returns"),
+      MakeField(KEY(ppo.lam), UnitNumber(), "GAE's lambda"),
+      MakeField(KEY(ppo.clip), PositiveNumber(), "the surrogate's ratio clip"),
+      MakeField(KEY(ppo.value_clip), Flag(), "clip the value update around the old values"),
+      MakeField(KEY(ppo.entropy_coef), NonNegativeNumber(), "entropy bonus coefficient"),
+      MakeField(KEY(ppo.entropy_decay_start), Int64From(0),
+                "PPO env steps at entropy_coef before the decay starts"),
+      MakeField(KEY(ppo.entropy_decay_steps), Int64From(0, " (0 = constant)"),
+                "env steps over which the coefficient moves linearly from entropy_coef to "
+                "entropy_coef_final; 0 = constant"),
+      MakeField(KEY(ppo.entropy_coef_final), NumberIn(-1.0, 1.0, false, "[-1, 1]"),
+                "the coefficient after the decay; negative penalizes entropy, pulling the action "
+                "std down towards the mean policy"),
+      MakeField(KEY(ppo.value_coef), NonNegativeNumber(), "value-loss coefficient"),
+      MakeField(KEY(ppo.epochs), IntIn(1, 1000), "passes over each rollout"),
+      MakeField(KEY(ppo.minibatches), IntIn(1),
+                "minibatches per epoch; at most env.num_envs x ppo.steps_per_env"),
+      MakeField(KEY(ppo.max_grad_norm), PositiveNumber(), "gradient-norm clip"),
+      ScalarOrListField(KEY(ppo.init_std), PerDimensionOf(Positive, "a number > 0", false),
+                        "initial action std (the learned log-std starts at its log)"),
+      MakeField(KEY(ppo.noise_correlation), PerDimensionOf(Unit, "a number in [0, 1]", true),
+                "AR(1) correlation of the action noise from one control step to the next; "
+                "[] = 0, independent noise"),
+      MakeField(KEY(ppo.normalize_observations), Flag(), "running observation normalizer"),
+      MakeField(KEY(ppo.obs_clip), PositiveNumber(),
+                "normalized observations are clipped to +-this"),
+      MakeField(KEY(ppo.actor.hidden), LayerSizes(), "the actor MLP's hidden layer sizes"),
+      MakeField(KEY(ppo.actor.activation), OneOf({"elu", "tanh", "relu"}),
+                "the actor's hidden activation"),
+      MakeField(KEY(ppo.critic.hidden), LayerSizes(), "the critic MLP's hidden layer sizes"),
+      MakeField(KEY(ppo.critic.activation), OneOf({"elu", "tanh", "relu"}),
+                "the critic's hidden activation"),
+      MakeField(KEY(ppo.checkpoint_every), IntIn(0),
+                "iterations between checkpoints; 0 = only at the end"),
+      MakeField(KEY(ppo.eval_every), IntIn(0),
+                "iterations between mean-action evaluations on validation episodes (eval.*, not "
+                "counted in the budget); 0 = off"),
+      MakeField(KEY(ppo.select), OneOf(kSelectRules),
+                "the policy final.ckpt holds: last (the last iterate) | best_validation (the "
+                "evaluation with the highest success, ties to the higher return, then the "
+                "earlier)"),
+      MakeField(KEY(es.method), AnyString("an ES method (tdes-refine --help lists them)"),
+                "the perturbation law: tdes (triangular), gaussian, gaussian_matched and the other "
+                "laws of docs/es.md; a law's own name selects its method"),
+      MakeField(KEY(es.beta), PositiveNumber(),
+                "shape a of the symmetric Beta(a, a) law on [-1, 1] (method beta)"),
+      MakeField(KEY(es.truncated_std), PositiveNumber(),
+                "std of the normal before truncation to [-1, 1] (method truncated_gaussian)"),
+      MakeField(KEY(es.sigma), PositiveNumber(),
+                "initial perturbation scale: candidates theta +- sigma u"),
+      MakeField(KEY(es.sigma_decay), HalfOpenUnitNumber(), "sigma's factor per generation"),
+      MakeField(KEY(es.sigma_min), PositiveNumber(), "sigma's floor; at most es.sigma"),
+      MakeField(KEY(es.learning_rate), PositiveNumber(), "the optimizer's step size"),
+      MakeField(KEY(es.learning_rate_schedule), OneOf({"constant", "sigma"}),
+                "constant: every step uses learning_rate (with rank scores the step grows as 1 / "
+                "sigma_t); sigma: learning_rate x sigma_t / sigma, the paper's Algorithm 1 read "
+                "literally"),
+      MakeField(KEY(es.optimizer), OneOf({"sgd", "adam"}), "the update rule on the estimate"),
+      MakeField(KEY(es.weight_decay), NonNegativeNumber(), "L2 decay of the parameters per step"),
+      MakeField(KEY(es.pairs), IntIn(1, 1 << 20), "antithetic pairs per generation"),
+      MakeField(KEY(es.episodes_per_candidate), IntIn(1, 100000),
+                "episodes each candidate's fitness averages"),
+      MakeField(KEY(es.action_std), NonNegativeNumber(),
+                "fixed std of the candidates' action noise"),
+      MakeField(KEY(es.gamma), HalfOpenUnitNumber(),
+                "discount of the discounted_return fitness (the task's return, not PPO's "
+                "bias-variance knob)"),
+      MakeField(KEY(es.fitness), OneOf(kEsFitness),
+                "what a candidate is ranked on: discounted_return (gamma) | return (undiscounted) "
+                "| success (final-step success rate over the episodes, ties broken by return)"),
+      MakeField(KEY(es.select), OneOf(kSelectRules),
+                "the policy final.ckpt holds: last (the last center) | best_validation (the best "
+                "center evaluation, generation 0's included, as ppo.select)"),
+      MakeField(KEY(es.eval_every), IntIn(0),
+                "generations between center evaluations on validation episodes; 0 = off"),
+      MakeField(KEY(es.checkpoint_every), IntIn(0),
+                "generations between checkpoints/latest.ckpt (also written at every center "
+                "evaluation, on a stop signal and at the end); 0 = only then"),
+      MakeField(KEY(eval.episodes), IntIn(1, 100000000),
+                "episodes of each mean-action evaluation (periodic and tdes-eval's default)"),
+      MakeField(KEY(eval.seed), Seed(),
+                "seed of the evaluation streams (test and validation never overlap training "
+                "streams or each other)"),
   };
   return fields;
 }
@@ -631,6 +708,34 @@ Config ConfigFromJson(const nlohmann::json& j, const std::string& source,
                       const ConfigCheck& check) {
   // JSON is YAML; doubles print in shortest round-trip form, so values come back exactly
   return ParseConfig(j.dump(), source, {}, check);
+}
+
+std::vector<ConfigKey> ConfigKeys() {
+  const Config defaults;
+  std::vector<ConfigKey> keys;
+  for (const Field& f : Fields()) keys.push_back({f.path, f.yaml(defaults), f.accepts, f.doc});
+  return keys;
+}
+
+std::string ConfigKeysMarkdown() {
+  const auto cell = [](const std::string& text) {
+    std::string s;
+    for (char ch : text) s += ch == '|' ? std::string("\\|") : std::string(1, ch);
+    return s;
+  };
+  std::string out =
+      "# Config keys\n\n"
+      "Every key of a run config, in the order of the resolved `config.yaml`, with its default, "
+      "what it accepts and what it does. Generated from the schema in `lib/tdes/core/config.cc` "
+      "by `tdes-train --config-keys > docs/config-keys.md`; a test fails when this file and the "
+      "schema differ. The tasks' own values are in `configs/`; the reasons behind them in "
+      "docs/ppo.md and docs/es.md.\n\n"
+      "| key | default | accepts | meaning |\n|---|---|---|---|\n";
+  for (const ConfigKey& k : ConfigKeys()) {
+    const std::string shown = k.default_value.empty() ? "(none)" : "`" + k.default_value + "`";
+    out += "| `" + k.path + "` | " + shown + " | " + cell(k.accepts) + " | " + cell(k.doc) + " |\n";
+  }
+  return out;
 }
 
 }  // namespace tdes

@@ -1,26 +1,53 @@
 #include "tdes/es/perturbation.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "tdes/core/error.h"
 
 namespace tdes {
 namespace {
 
-struct LawName {
+// Every law once: its name, the es.method that selects it (the config, tdes-refine --method, the
+// sweep's method column) and whether its support is [-1, 1]. A new law is a row here, a LawKind
+// and its cases in Sample, Density, Cdf and the constructor (docs/architecture.md).
+struct LawEntry {
   const char* name;
+  const char* method;
   LawKind kind;
+  bool bounded;
 };
 
-constexpr LawName kLawNames[] = {
-    {"triangular", LawKind::kTriangular},
-    {"gaussian", LawKind::kGaussian},
-    {"gaussian_matched", LawKind::kGaussianMatched},
-    {"uniform", LawKind::kUniform},
-    {"truncated_gaussian", LawKind::kTruncatedGaussian},
-    {"beta", LawKind::kBeta},
-    {"raised_cosine", LawKind::kRaisedCosine},
+constexpr LawEntry kLaws[] = {
+    {"triangular", "tdes", LawKind::kTriangular, true},
+    {"gaussian", "gaussian", LawKind::kGaussian, false},
+    {"gaussian_matched", "gaussian_matched", LawKind::kGaussianMatched, false},
+    {"uniform", "uniform", LawKind::kUniform, true},
+    {"truncated_gaussian", "truncated_gaussian", LawKind::kTruncatedGaussian, true},
+    {"beta", "beta", LawKind::kBeta, true},
+    {"raised_cosine", "raised_cosine", LawKind::kRaisedCosine, true},
 };
+
+const LawEntry& EntryOf(LawKind kind) {
+  for (const auto& entry : kLaws) {
+    if (entry.kind == kind) return entry;
+  }
+  throw std::logic_error("perturbation law without a kLaws row");
+}
+
+// a law's name or its method's
+const LawEntry* Find(std::string_view name) {
+  for (const auto& entry : kLaws) {
+    if (name == entry.name || name == entry.method) return &entry;
+  }
+  return nullptr;
+}
+
+std::string Joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
 
 double LogBeta(double a, double b) { return std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b); }
 
@@ -176,31 +203,37 @@ PerturbationLaw::PerturbationLaw(LawKind kind, LawParams params) : kind_(kind), 
 }
 
 PerturbationLaw PerturbationLaw::FromName(std::string_view name, LawParams params) {
-  if (name == "tdes") return PerturbationLaw(LawKind::kTriangular, params);
-  for (const auto& entry : kLawNames) {
-    if (name == entry.name) return PerturbationLaw(entry.kind, params);
+  if (const LawEntry* entry = Find(name)) return PerturbationLaw(entry->kind, params);
+  std::vector<std::string> valid = MethodNames();
+  for (const auto& entry : kLaws) {
+    if (std::string_view(entry.name) != entry.method) valid.emplace_back(entry.name);
   }
-  std::string valid = "tdes";
-  for (const auto& entry : kLawNames) valid += std::string(", ") + entry.name;
-  throw UsageError("unknown perturbation law '" + std::string(name) + "' (valid: " + valid + ")");
+  throw UsageError("unknown perturbation law '" + std::string(name) + "' (valid: " + Joined(valid) +
+                   ")");
 }
 
 std::vector<std::string> PerturbationLaw::Names() {
   std::vector<std::string> names;
-  for (const auto& entry : kLawNames) names.emplace_back(entry.name);
+  for (const auto& entry : kLaws) names.emplace_back(entry.name);
   return names;
 }
 
-std::string PerturbationLaw::name() const {
-  for (const auto& entry : kLawNames) {
-    if (entry.kind == kind_) return entry.name;
-  }
-  return "unknown";
+std::vector<std::string> PerturbationLaw::MethodNames() {
+  std::vector<std::string> names;
+  for (const auto& entry : kLaws) names.emplace_back(entry.method);
+  return names;
 }
 
-bool PerturbationLaw::bounded() const {
-  return kind_ != LawKind::kGaussian && kind_ != LawKind::kGaussianMatched;
+std::optional<std::string> PerturbationLaw::MethodOf(std::string_view name) {
+  if (const LawEntry* entry = Find(name)) return entry->method;
+  return std::nullopt;
 }
+
+std::string PerturbationLaw::name() const { return EntryOf(kind_).name; }
+
+std::string PerturbationLaw::method() const { return EntryOf(kind_).method; }
+
+bool PerturbationLaw::bounded() const { return EntryOf(kind_).bounded; }
 
 double PerturbationLaw::Density(double u) const {
   if (bounded() && std::fabs(u) > 1.0) return 0.0;

@@ -1,4 +1,6 @@
-// Perturbation laws for ES: the distribution D of each coordinate of a base sample u.
+// Perturbation laws for ES: the distribution D of each coordinate of a base sample u. The list of
+// laws, their method names and supports is kLaws in perturbation.cc: config validation
+// (CheckEsMethod), tdes-refine's help and --law-density, and plot.py's Fig. 4 all read it there.
 //
 // Convention (docs/es.md, the perturbation laws): candidates are theta +- sigma * u,
 // so a bounded law (support [-1, 1]) keeps every coordinate within sigma of theta, the paper's
@@ -23,6 +25,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,11 +56,16 @@ class PerturbationLaw {
   explicit PerturbationLaw(LawKind kind, LawParams params = {});
   // Accepts a law name or an ES method name ("tdes" is the triangular law).
   static PerturbationLaw FromName(std::string_view name, LawParams params = {});
+  // the laws' names, and the es.method of each in the same order
   static std::vector<std::string> Names();
+  static std::vector<std::string> MethodNames();
+  // the es.method a law or method name selects ("triangular" -> "tdes"); nullopt if none
+  static std::optional<std::string> MethodOf(std::string_view name);
 
   LawKind kind() const { return kind_; }
   const LawParams& params() const { return params_; }
   std::string name() const;
+  std::string method() const;
   // true for laws with support [-1, 1]
   bool bounded() const;
 

@@ -1,5 +1,6 @@
 #include "tdes/es/refine_config.h"
 
+#include <optional>
 #include <string>
 
 #include "tdes/core/error.h"
@@ -84,6 +85,37 @@ std::vector<double> SampleNoise(const Config& cfg, std::int64_t n) {
   noise.Fill(0, 0, 0, u);
   for (double& x : u) x *= o.sigma;
   return u;
+}
+
+nlohmann::json LawDensity(const Config& cfg, int points) {
+  if (points < 2 || points > 1000000) {
+    throw UsageError("--law-density N needs N in [2, 1000000], got " + std::to_string(points));
+  }
+  const PerturbationLaw law = PerturbationLaw::FromName(cfg.es.method, LawParamsFromConfig(cfg));
+  const double sigma = cfg.es.sigma;
+  const double half = law.bounded() ? sigma : 4.0 * sigma;
+  std::vector<double> x(static_cast<std::size_t>(points)), density(x.size());
+  for (int i = 0; i < points; ++i) {
+    x[i] = -half + 2.0 * half * i / (points - 1);
+    density[i] = law.Density(x[i] / sigma) / sigma;
+  }
+  return {{"format", "tdes-law-density"},
+          {"law", law.name()},
+          {"method", law.method()},
+          {"bounded", law.bounded()},
+          {"sigma", sigma},
+          {"x", x},
+          {"density", density}};
+}
+
+void CheckEsMethod(Config& cfg, const ConfigSource& at) {
+  const std::optional<std::string> method = PerturbationLaw::MethodOf(cfg.es.method);
+  if (!method) {
+    std::string valid;
+    for (const auto& m : PerturbationLaw::MethodNames()) valid += (valid.empty() ? "" : ", ") + m;
+    at.Fail("es.method", "expected one of " + valid + ", got '" + cfg.es.method + "'");
+  }
+  cfg.es.method = *method;
 }
 
 }  // namespace tdes

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,5 +30,15 @@ Policy FrozenPolicy(const Checkpoint& ckpt);
 
 // n draws of sigma * u from the config's law (pair 0, generation 0, coordinates 0..n-1).
 std::vector<double> SampleNoise(const Config& config, std::int64_t n);
+
+// The exact density of sigma * u under the config's law on `points` evenly spaced x from
+// -half_width to half_width (sigma for a bounded law, 4 sigma otherwise): f(x / sigma) / sigma.
+// JSON {format: tdes-law-density, law, method, bounded, sigma, x: [...], density: [...]}, what
+// plot.py's sampler histograms draw their curves from (tdes-refine --law-density).
+nlohmann::json LawDensity(const Config& config, int points);
+
+// The ConfigCheck of es.method: a law's method or name (kLaws in perturbation.cc), read as the
+// method it selects ("triangular" -> "tdes"); any other value fails naming the key and the methods.
+void CheckEsMethod(Config& config, const ConfigSource& source);
 
 }  // namespace tdes

@@ -15,9 +15,9 @@
 #include "tdes/core/files.h"
 #include "tdes/core/run_folder.h"
 #include "tdes/env/registry.h"
-#include "tdes/env/task_config.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/selection.h"
+#include "tdes/exp/run_config.h"
 #include "tdes/exp/run_driver.h"
 #include "tdes/rl/ppo.h"
 
@@ -145,7 +145,7 @@ Checkpoint LoadTrainResume(const fs::path& latest, const Config& cfg) {
                      "' checkpoint, not a PPO one: resume a tdes-refine run with tdes-refine");
   }
   const Config stored =
-      ConfigFromJson(c.config, latest.string() + " (stored config)", CheckTaskConfig);
+      ConfigFromJson(c.config, latest.string() + " (stored config)", CheckRunConfig);
   const std::string diff = ResumeIncompatibility(stored, cfg);
   if (!diff.empty()) {
     throw UsageError("--resume: the config differs from the run's in '" + diff +
