@@ -18,13 +18,14 @@ int main(int argc, char** argv) {
   CLI::App app{"tdes-train: PPO pretraining with checkpoints, handoff and resume", "tdes-train"};
   tdes::RunCommandLine cli;
   cli.AddTo(app, "runs/<task>-seed<seed>");
-  auto* keys_opt = app.add_flag("--config-keys",
-                                "print every config key with its default, bounds and meaning "
-                                "(docs/config-keys.md) and exit");
+  bool config_keys = false;
+  app.add_flag("--config-keys", config_keys,
+               "print every config key with its default, bounds and meaning "
+               "(docs/config-keys.md) and exit");
 
   return tdes::RunApp(app, argc, argv, [&] {
     tdes::SetLogLevel(cli.log_level);
-    if (keys_opt->count() > 0) {
+    if (config_keys) {
       std::fputs(tdes::ConfigKeysMarkdown().c_str(), stdout);
       return 0;
     }
