@@ -88,11 +88,8 @@ int main(int argc, char** argv) {
   std::int64_t sample_noise = 0;
   int law_density = 0;
   app.add_option("--from", from, "parent checkpoint (PPO or refined)");
-  std::string methods;
-  for (const std::string& m : tdes::PerturbationLaw::MethodNames()) {
-    methods += (methods.empty() ? "" : ", ") + m;
-  }
-  app.add_option("--method", method, "es.method: " + methods);
+  app.add_option("--method", method,
+                 "es.method: " + tdes::JoinedNames(tdes::PerturbationLaw::MethodNames()));
   cli.AddTo(app, "runs/<task>-<method>-seed<seed>");
   auto* noise_opt = app.add_option("--sample-noise", sample_noise,
                                    "print N draws of sigma x u of the configured law and exit");

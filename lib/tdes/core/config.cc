@@ -105,17 +105,11 @@ std::string ReadString(const Ctx& ctx, const YAML::Node& n, const std::string& p
   return n.Scalar();
 }
 
-std::string Choices(const std::vector<std::string>& valid) {
-  std::string s;
-  for (const auto& v : valid) s += (s.empty() ? "" : ", ") + v;
-  return s;
-}
-
 std::string ReadChoice(const Ctx& ctx, const YAML::Node& n, const std::string& path,
                        const std::vector<std::string>& valid) {
   const std::string s = ReadString(ctx, n, path);
   if (std::find(valid.begin(), valid.end(), s) == valid.end()) {
-    ctx.Fail(n, path, "expected one of " + Choices(valid) + ", got '" + s + "'");
+    ctx.Fail(n, path, "expected one of " + JoinedNames(valid) + ", got '" + s + "'");
   }
   return s;
 }
@@ -309,7 +303,7 @@ Reader<std::int64_t> Int64From(std::int64_t lo, std::string note = "") {
 Reader<std::uint64_t> Seed() { return {ReadSeed, kSeedRange}; }
 Reader<bool> Flag() { return {ReadBool, "true or false"}; }
 Reader<std::string> OneOf(std::vector<std::string> valid) {
-  const std::string accepts = "one of " + Choices(valid);
+  const std::string accepts = "one of " + JoinedNames(valid);
   return {[valid = std::move(valid)](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
             return ReadChoice(ctx, n, p, valid);
           },
@@ -539,7 +533,7 @@ void ReadSection(const Ctx& ctx, const YAML::Node& node, const std::string& path
     if (entry == section.entries.end()) {
       std::vector<std::string> names;
       for (const KeyNode& e : section.entries) names.push_back(e.name);
-      ctx.Fail(it->first, sub, "unknown key (valid here: " + Choices(names) + ")");
+      ctx.Fail(it->first, sub, "unknown key (valid here: " + JoinedNames(names) + ")");
     }
     if (entry->field != nullptr) {
       entry->field->read(ctx, it->second, sub, c);

@@ -29,9 +29,8 @@ const TaskEntry& FindTask(std::string_view name) {
   for (const auto& t : Tasks()) {
     if (t.spec.name == name) return t;
   }
-  std::string valid;
-  for (const auto& n : TaskNames()) valid += (valid.empty() ? "" : ", ") + n;
-  throw UsageError("unknown task '" + std::string(name) + "' (valid: " + valid + ")");
+  throw UsageError("unknown task '" + std::string(name) + "' (valid: " + JoinedNames(TaskNames()) +
+                   ")");
 }
 
 SharedModel LoadTaskModel(const TaskEntry& task) { return LoadModel(AssetDir() / task.spec.scene); }

@@ -7,21 +7,11 @@
 #include "tdes/env/registry.h"
 
 namespace tdes {
-namespace {
-
-std::string Joined(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
-
-}  // namespace
-
 void CheckTaskConfig(const Config& c, const ConfigSource& source) {
   if (c.task.empty()) {
     throw UsageError(source.source() +
                      ": task: missing required key (a registered task name, valid: " +
-                     Joined(TaskNames()) + ")");
+                     JoinedNames(TaskNames()) + ")");
   }
   const TaskEntry* task = nullptr;
   try {
@@ -37,7 +27,7 @@ void CheckTaskConfig(const Config& c, const ConfigSource& source) {
     }
     source.Fail("env.curriculum_env_steps",
                 "expected 0: task '" + c.task + "' has no reward curriculum (tasks with one: " +
-                    Joined(with) + "), got " + std::to_string(c.env.curriculum_env_steps));
+                    JoinedNames(with) + "), got " + std::to_string(c.env.curriculum_env_steps));
   }
   const auto check_per_dimension = [&](const std::vector<double>& v, const std::string& path) {
     if (v.size() > 1 && v.size() != static_cast<std::size_t>(spec.action_dim)) {

@@ -43,12 +43,6 @@ const LawEntry* Find(std::string_view name) {
   return nullptr;
 }
 
-std::string Joined(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
-
 double LogBeta(double a, double b) { return std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b); }
 
 // Lentz's method for the continued fraction of I_x(a, b); converges fast for x < (a+1)/(a+b+2)
@@ -208,8 +202,8 @@ PerturbationLaw PerturbationLaw::FromName(std::string_view name, LawParams param
   for (const auto& entry : kLaws) {
     if (std::string_view(entry.name) != entry.method) valid.emplace_back(entry.name);
   }
-  throw UsageError("unknown perturbation law '" + std::string(name) + "' (valid: " + Joined(valid) +
-                   ")");
+  throw UsageError("unknown perturbation law '" + std::string(name) +
+                   "' (valid: " + JoinedNames(valid) + ")");
 }
 
 std::vector<std::string> PerturbationLaw::Names() {

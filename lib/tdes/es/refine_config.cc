@@ -111,9 +111,8 @@ nlohmann::json LawDensity(const Config& cfg, int points) {
 void CheckEsMethod(Config& cfg, const ConfigSource& at) {
   const std::optional<std::string> method = PerturbationLaw::MethodOf(cfg.es.method);
   if (!method) {
-    std::string valid;
-    for (const auto& m : PerturbationLaw::MethodNames()) valid += (valid.empty() ? "" : ", ") + m;
-    at.Fail("es.method", "expected one of " + valid + ", got '" + cfg.es.method + "'");
+    at.Fail("es.method", "expected one of " + JoinedNames(PerturbationLaw::MethodNames()) +
+                             ", got '" + cfg.es.method + "'");
   }
   cfg.es.method = *method;
 }
