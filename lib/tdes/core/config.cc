@@ -337,8 +337,9 @@ Reader<std::vector<double>> PerDimensionOf(double (*read)(const Ctx&, const YAML
       expected + ", or a list of one per action dimension" + (allow_empty ? " ([] = none)" : "")};
 }
 
-const std::vector<Field>& Fields() {
-  static const std::vector<Field> fields = {
+// task, seed, threads, env.*, budget.*
+std::vector<Field> RunAndBudgetFields() {
+  return {
       MakeField(KEY(task), AnyString("a registered task name"),
                 "required: the task (tdes-eval tasks lists them)"),
       MakeField(KEY(seed), Seed(), "the run's seed: every random stream derives from it"),
@@ -376,6 +377,12 @@ const std::vector<Field>& Fields() {
       MakeField(KEY(budget.handoff.max_fraction), HalfOpenUnitNumber(),
                 "PPO's share of total_env_steps, always on when handoff is enabled (the paper's "
                 "83:17 split)"),
+  };
+}
+
+// ppo.*
+std::vector<Field> PpoFields() {
+  return {
       MakeField(KEY(ppo.steps_per_env), IntIn(1, 100000), "rollout length per env and iteration"),
       MakeField(KEY(ppo.learning_rate), NumberIn(0.0, 1.0, true, "(0, 1]"),
                 "Adam's initial learning rate"),
@@ -423,6 +430,12 @@ const std::vector<Field>& Fields() {
                 "the policy final.ckpt holds: last (the last iterate) | best_validation (the "
                 "evaluation with the highest success, ties to the higher return, then the "
                 "earlier)"),
+  };
+}
+
+// es.*, eval.*
+std::vector<Field> EsAndEvalFields() {
+  return {
       MakeField(KEY(es.method), AnyString("an ES method (tdes-refine --help lists them)"),
                 "the perturbation law: tdes (triangular), gaussian, gaussian_matched and the other "
                 "laws of docs/es.md; a law's own name selects its method"),
@@ -466,6 +479,16 @@ const std::vector<Field>& Fields() {
                 "seed of the evaluation streams (test and validation never overlap training "
                 "streams or each other)"),
   };
+}
+
+const std::vector<Field>& Fields() {
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> all;
+    for (auto section : {RunAndBudgetFields, PpoFields, EsAndEvalFields}) {
+      for (Field& f : section()) all.push_back(std::move(f));
+    }
+    return all;
+  }();
   return fields;
 }
 
