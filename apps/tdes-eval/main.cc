@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -15,9 +14,9 @@
 #include "tdes/core/error.h"
 #include "tdes/core/resources.h"
 #include "tdes/env/registry.h"
+#include "tdes/eval/checkpoint_policy.h"
 #include "tdes/eval/evaluate.h"
 #include "tdes/eval/stats_command.h"
-#include "tdes/nn/policy.h"
 #include "tdes/viz/rollout_video.h"
 
 namespace {
@@ -67,77 +66,35 @@ struct ChosenPolicy {
 };
 
 ChosenPolicy ChoosePolicy(PolicyArgs& a) {
-  if (!(a.action_std_scale >= 0.0) || !std::isfinite(a.action_std_scale) ||
-      (a.action_std_scale != 1.0 && !a.stochastic)) {
-    throw tdes::UsageError("--action-std-scale needs --stochastic and a finite value >= 0, got " +
-                           std::to_string(a.action_std_scale));
-  }
+  tdes::CheckCheckpointActions({a.stochastic, a.action_std_scale, a.seed});
   tdes::RequireThreads(a.threads, "--threads");
   if (a.checkpoint.empty() && a.task.empty()) {
     throw tdes::UsageError("policy needs --task T (or --checkpoint F)");
   }
-  std::string task_name = a.task;
   ChosenPolicy chosen;
-  chosen.name = a.policy;
-  int ckpt_obs_dim = 0, ckpt_action_dim = 0;
-  tdes::BatchPolicy& policy = chosen.policy;
-  if (!a.checkpoint.empty()) {
-    // the checkpoint's own policy: deterministic mean actions unless --stochastic
-    const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(a.checkpoint, a.task);
-    // the run's own eval settings (eval.episodes, eval.seed) unless the command line says otherwise
-    const nlohmann::json eval = ckpt.config.value("eval", nlohmann::json::object());
-    if (!a.episodes_given) a.episodes = eval.value("episodes", a.episodes);
-    if (!a.seed_given) a.seed = eval.value("seed", a.seed);
-    // returns under the reward the checkpoint was trained on last (env.curriculum_env_steps)
-    tdes::Config run;
-    run.env.curriculum_env_steps = ckpt.config.value("env", nlohmann::json::object())
-                                       .value("curriculum_env_steps", std::int64_t{0});
-    chosen.curriculum = tdes::CurriculumActive(run, ckpt.env_steps.ppo);
-    task_name = ckpt.task;
-    ckpt_obs_dim = ckpt.obs_dim;
-    ckpt_action_dim = ckpt.action_dim;
-    chosen.name = a.stochastic ? "checkpoint-stochastic" : "checkpoint";
-    if (a.action_std_scale != 1.0) {
-      char scale[32];
-      std::snprintf(scale, sizeof scale, "-std-x%g", a.action_std_scale);
-      chosen.name += scale;
+  if (a.checkpoint.empty()) {
+    chosen.task = &tdes::FindTask(a.task);
+    if (a.policy == "scripted") {
+      chosen.policy = tdes::ScriptedPolicy();
+    } else if (a.policy == "zero") {
+      chosen.policy = tdes::ZeroPolicy();
+    } else {
+      throw tdes::UsageError("unknown policy '" + a.policy + "' (valid: scripted, zero)");
     }
-    auto net = std::make_shared<tdes::Policy>(tdes::PolicyFromCheckpoint(ckpt));
-    auto ws = std::make_shared<tdes::PolicyBuffers>();
-    // action noise has its own stream, far above the eval env indices
-    auto rng = std::make_shared<tdes::Rng>(a.seed, tdes::Stream::kEvalEnv, 0xFFFFFFFF00000000ull);
-    const bool stochastic = a.stochastic;
-    const double std_scale = a.action_std_scale;
-    auto mean = std::make_shared<tdes::RowMatrix>();
-    policy = [net, ws, rng, stochastic, std_scale, mean](tdes::VecEnv&, const tdes::RowMatrix& obs,
-                                                         tdes::RowMatrix& actions) {
-      if (stochastic) {
-        net->Sample(obs, actions, *rng, *ws);
-        if (std_scale != 1.0) {  // the same draws, their deviation from the mean scaled
-          net->Act(obs, *mean, *ws);
-          actions = *mean + std_scale * (actions - *mean);
-        }
-      } else {
-        net->Act(obs, actions, *ws);
-      }
-    };
+    chosen.name = a.policy;
+    return chosen;
   }
-  const tdes::TaskEntry& task = tdes::FindTask(task_name);
-  if (!a.checkpoint.empty()) {
-    if (task.spec.obs_dim != ckpt_obs_dim || task.spec.action_dim != ckpt_action_dim) {
-      throw tdes::UsageError(
-          a.checkpoint + ": policy maps " + std::to_string(ckpt_obs_dim) + " observations to " +
-          std::to_string(ckpt_action_dim) + " actions, but task '" + task_name + "' has " +
-          std::to_string(task.spec.obs_dim) + " and " + std::to_string(task.spec.action_dim));
-    }
-  } else if (a.policy == "scripted") {
-    policy = tdes::ScriptedPolicy();
-  } else if (a.policy == "zero") {
-    policy = tdes::ZeroPolicy();
-  } else {
-    throw tdes::UsageError("unknown policy '" + a.policy + "' (valid: scripted, zero)");
-  }
-  chosen.task = &task;
+  const tdes::Checkpoint ckpt = tdes::LoadCheckpoint(a.checkpoint, a.task);
+  // the run's own eval settings (eval.episodes, eval.seed) unless the command line says otherwise
+  const tdes::StoredEvalSettings stored = tdes::StoredEvalSettingsOf(ckpt, a.episodes, a.seed);
+  if (!a.episodes_given) a.episodes = stored.episodes;
+  if (!a.seed_given) a.seed = stored.seed;
+  chosen.curriculum = stored.curriculum;
+  chosen.task = &tdes::FindTask(ckpt.task);
+  tdes::RequireCheckpointFitsTask(ckpt, *chosen.task, a.checkpoint);
+  const tdes::CheckpointActions actions{a.stochastic, a.action_std_scale, a.seed};
+  chosen.policy = tdes::CheckpointBatchPolicy(ckpt, actions);
+  chosen.name = tdes::CheckpointPolicyName(actions);
   return chosen;
 }
 
