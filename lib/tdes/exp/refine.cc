@@ -383,7 +383,7 @@ RefineResult RunRefinement(const RefineOptions& o) {
   run.OfferStartingCenter(root);
   while (refiner.CanStep()) {
     const GenerationResult g = run.Step(root, start_steps, result);
-    const int stop_signal = AgreedStopSignal(*comm, driver.StopSignal());
+    const int stop_signal = AgreedStopSignal(*comm, driver.StopRequested());
     if (stop_signal != 0) {
       if (root) run.Save(latest);
       driver.EndProgress();

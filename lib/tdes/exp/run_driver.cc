@@ -69,7 +69,7 @@ void RunDriver::EndProgress() {
   if (options_.root && options_.progress_line) std::fprintf(stdout, "\n");
 }
 
-int RunDriver::StopSignal() const {
+int RunDriver::StopRequested() const {
   return options_.stop_requested ? options_.stop_requested() : 0;
 }
 

@@ -58,8 +58,9 @@ class RunDriver {
   void Progress(const std::string& msg, bool always);
   // Ends a progress line (a newline) before other output.
   void EndProgress();
-  // options.stop_requested() on this process (every rank polls its own), 0 without one
-  int StopSignal() const;
+  // the signal options.stop_requested() reports on this process (every rank polls its own), 0
+  // for none or without one
+  int StopRequested() const;
   // Logs the stop after `at` (an iteration or generation) with the checkpoint written.
   void LogInterrupted(std::int64_t at) const;
   // final.ckpt: a copy of best.ckpt when `selected`, else of latest.ckpt; returns its path.

@@ -276,7 +276,7 @@ class TrainingRun {
     driver_.Progress(ProgressMessage(s, tracker_, rate, eval_note),
                      s.iteration == 1 || !eval_note.empty());
     const bool due = cfg_.ppo.checkpoint_every > 0 && s.iteration % cfg_.ppo.checkpoint_every == 0;
-    const bool stop = driver_.StopSignal() != 0;
+    const bool stop = driver_.StopRequested() != 0;
     if (due || stop) Save(driver_.latest());
     return !stop;
   }
