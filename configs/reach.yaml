@@ -45,6 +45,10 @@ es:
   # Lift-Cube's Table 1 value 0.005 x sigma 0.0125 (docs/es.md); open_drawer's 4x rate and
   # undiscounted fitness left reach at its handoff policy (docs/experiments/refinement-confirmation.md)
   learning_rate: 6.25e-5
+  # x sigma_t / sigma: at a constant rate the rank-scored step grows as 1 / sigma_t (3.7x by
+  # reach's generation 130) and the centers drift below the handoff policy; following sigma they
+  # hold (docs/experiments/refinement-reach-schedule.md)
+  learning_rate_schedule: sigma
   optimizer: sgd
   pairs: 32
   episodes_per_candidate: 1
