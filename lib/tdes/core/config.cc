@@ -126,24 +126,30 @@ void Require(const Ctx& ctx, const YAML::Node& n, const std::string& path, bool 
   if (!ok) ctx.Fail(n, path, "expected " + expected + ", got " + got);
 }
 
+// the bounds as messages and the key table name them
+const char* const kPositive = "a number > 0";
+const char* const kNonNegative = "a number >= 0";
+const char* const kUnit = "a number in [0, 1]";
+const char* const kHalfOpenUnit = "a number in (0, 1]";
+
 double Positive(const Ctx& ctx, const YAML::Node& n, const std::string& path) {
   const double x = ReadDouble(ctx, n, path);
-  Require(ctx, n, path, x > 0.0, "a number > 0", Num(x));
+  Require(ctx, n, path, x > 0.0, kPositive, Num(x));
   return x;
 }
 double NonNegative(const Ctx& ctx, const YAML::Node& n, const std::string& path) {
   const double x = ReadDouble(ctx, n, path);
-  Require(ctx, n, path, x >= 0.0, "a number >= 0", Num(x));
+  Require(ctx, n, path, x >= 0.0, kNonNegative, Num(x));
   return x;
 }
 double Unit(const Ctx& ctx, const YAML::Node& n, const std::string& path) {
   const double x = ReadDouble(ctx, n, path);
-  Require(ctx, n, path, x >= 0.0 && x <= 1.0, "a number in [0, 1]", Num(x));
+  Require(ctx, n, path, x >= 0.0 && x <= 1.0, kUnit, Num(x));
   return x;
 }
 double HalfOpenUnit(const Ctx& ctx, const YAML::Node& n, const std::string& path) {
   const double x = ReadDouble(ctx, n, path);
-  Require(ctx, n, path, x > 0.0 && x <= 1.0, "a number in (0, 1]", Num(x));
+  Require(ctx, n, path, x > 0.0 && x <= 1.0, kHalfOpenUnit, Num(x));
   return x;
 }
 // one number for every action dimension or a list of one per dimension (CheckTaskConfig checks
@@ -284,10 +290,10 @@ Reader<double> NumberIn(double lo, double hi, bool open_low, const std::string& 
           },
           "a number in " + shown};
 }
-Reader<double> PositiveNumber() { return {Positive, "a number > 0"}; }
-Reader<double> NonNegativeNumber() { return {NonNegative, "a number >= 0"}; }
-Reader<double> UnitNumber() { return {Unit, "a number in [0, 1]"}; }
-Reader<double> HalfOpenUnitNumber() { return {HalfOpenUnit, "a number in (0, 1]"}; }
+Reader<double> PositiveNumber() { return {Positive, kPositive}; }
+Reader<double> NonNegativeNumber() { return {NonNegative, kNonNegative}; }
+Reader<double> UnitNumber() { return {Unit, kUnit}; }
+Reader<double> HalfOpenUnitNumber() { return {HalfOpenUnit, kHalfOpenUnit}; }
 Reader<int> IntIn(std::int64_t lo, std::int64_t hi = std::numeric_limits<int>::max()) {
   return {[=](const Ctx& ctx, const YAML::Node& n, const std::string& p) {
             return IntAtLeast(ctx, n, p, lo, hi);
@@ -407,9 +413,9 @@ std::vector<Field> PpoFields() {
       MakeField(KEY(ppo.minibatches), IntIn(1),
                 "minibatches per epoch; at most env.num_envs x ppo.steps_per_env"),
       MakeField(KEY(ppo.max_grad_norm), PositiveNumber(), "gradient-norm clip"),
-      ScalarOrListField(KEY(ppo.init_std), PerDimensionOf(Positive, "a number > 0", false),
+      ScalarOrListField(KEY(ppo.init_std), PerDimensionOf(Positive, kPositive, false),
                         "initial action std (the learned log-std starts at its log)"),
-      MakeField(KEY(ppo.noise_correlation), PerDimensionOf(Unit, "a number in [0, 1]", true),
+      MakeField(KEY(ppo.noise_correlation), PerDimensionOf(Unit, kUnit, true),
                 "AR(1) correlation of the action noise from one control step to the next; "
                 "[] = 0, independent noise"),
       MakeField(KEY(ppo.normalize_observations), Flag(), "running observation normalizer"),
