@@ -14,22 +14,27 @@ missing from NEW, 2 on bad input. Needs python3-cbor2.
 import csv
 import io
 import json
-import re
 import sys
 from pathlib import Path
 
 import cbor2
 
-# keys whose values differ between two builds or machines with the same results
-VOLATILE = re.compile(r"wall|seconds|per_second|steps_per_s|revision|version|path|hash|checksum|"
-                      r"host|date|started|pid", re.I)
+# keys whose values differ between two builds or machines with the same results: a key is volatile
+# when one of its underscore-separated words is (wall_seconds, source_revision, parent_hash), so
+# update_norm or episodes_per_candidate are compared
+VOLATILE_WORDS = {"wall", "seconds", "second", "revision", "path", "hash", "checksum", "host",
+                  "pid", "started"}
+
+
+def volatile(key):
+    return any(word in VOLATILE_WORDS for word in str(key).lower().split("_"))
 SUFFIXES = (".ckpt", ".json", ".jsonl", ".csv", ".yaml")
 SKIP_FILES = {"run.lock", "tdes-run.json", "builds.log"}
 
 
 def clean(value, roots):
     if isinstance(value, dict):
-        return {k: clean(v, roots) for k, v in value.items() if not VOLATILE.search(str(k))}
+        return {k: clean(v, roots) for k, v in value.items() if not volatile(k)}
     if isinstance(value, list):
         return [clean(v, roots) for v in value]
     if isinstance(value, str):

@@ -20,7 +20,8 @@ json.dump({"return": ret, "wall_seconds": wall, "source_revision": rev,
           open(f"{d}/seed0/summary.json", "w"))
 with open(f"{d}/seed0/metrics.jsonl", "w") as f:
     for g in range(3):
-        f.write(json.dumps({"generation": g, "center_return": ret + g, "generation_seconds": wall}) + "\n")
+        f.write(json.dumps({"generation": g, "center_return": ret + g, "update_norm": ret,
+                            "generation_seconds": wall, "steps_per_second": 1 / wall}) + "\n")
 with open(f"{d}/results.csv", "w") as f:
     f.write(f"task,seed,mean_return,wall_seconds\nreach,0,{ret},{wall}\n")
 open(f"{d}/seed0/checkpoints/final.ckpt", "wb").write(cbor2.dumps(
@@ -44,6 +45,8 @@ make_run "$tmp/c" 1.5 aaaa 3.5
 expect changed 1 ": 4 differ" "$tmp/a" "$tmp/c"
 expect changed_ckpt 1 "seed0/checkpoints/final.ckpt: /actor/params[0]" "$tmp/a" "$tmp/c"
 expect changed_jsonl 1 "seed0/metrics.jsonl: [0]/center_return" "$tmp/a" "$tmp/c"
+# a key is volatile by its whole words only: update_norm holds no date, nor episodes_per_candidate a pid
+expect changed_words 1 "[0]/update_norm" "$tmp/a" "$tmp/c"
 rm "$tmp/b/seed0/config.yaml"
 expect missing 1 "seed0/config.yaml: missing from NEW" "$tmp/a" "$tmp/b"
 expect not_a_folder 2 "is not a folder" "$tmp/a" "$tmp/none"
