@@ -28,6 +28,8 @@ VOLATILE_WORDS = {"wall", "seconds", "second", "revision", "path", "hash", "chec
 
 def volatile(key):
     return any(word in VOLATILE_WORDS for word in str(key).lower().split("_"))
+
+
 SUFFIXES = (".ckpt", ".json", ".jsonl", ".csv", ".yaml")
 SKIP_FILES = {"run.lock", "tdes-run.json", "builds.log"}
 
