@@ -8,7 +8,9 @@ handoff-eval-sampled.json, metrics.jsonl.gz) and, for a compared piece, one fold
 importable for tests.
 """
 import csv
+import gzip
 import json
+import math
 from pathlib import Path
 
 from refine_experiment import bootstrap_mean_ci, paired_half_width
@@ -220,6 +222,67 @@ def changes_markdown(study, summary):
     for e in summary:
         text.append(f"| {e['task']} | {METHOD_NAMES.get(e['method'], e['method'])} | {e['n']} | "
                     + " | ".join(cell(e[name]) for name, _ in CHANGES) + " |")
+    return "\n".join(text) + "\n"
+
+
+# Var(u) of each ES law's base sample (docs/es.md): candidates are theta +- sigma u, so a
+# coordinate's perturbation has sd sigma x sqrt(Var(u)), and with rank scores a generation's step
+# (es.learning_rate x g, g = 1/(m sigma) sum (s+ - s-) u) scales with sqrt(Var(u)) too
+LAW_VARIANCE = {"tdes": 1 / 6, "gaussian": 1.0, "gaussian_matched": 1 / 6, "uniform": 1 / 3}
+
+
+def step_summary(study_dir, study):
+    """Per task and ES arm over the compared seeds: the law's variance, the perturbation's sd per
+    coordinate at generation 0 (sigma_0 x sqrt(Var(u))) and the measured step, the L2 norm of the
+    center's update per generation (update_norm in metrics.jsonl), averaged over a seed's
+    generations, then over seeds (with the seeds' range); path: the sum of a seed's update norms."""
+    out = []
+    for task in study["tasks"]:
+        for m in study["methods"]:
+            per_seed = []
+            for t, seed in study["order"]:
+                arm = Path(study_dir) / t / f"seed{seed}" / m
+                if t != task or not (arm.parent / "piece.json").exists() or not arm.is_dir():
+                    continue
+                law = load(arm / "summary.json").get("method")
+                if law not in LAW_VARIANCE:
+                    break  # PPO continued, or a law without a fixed variance
+                with gzip.open(arm / "metrics.jsonl.gz", "rt") as f:
+                    gens = [g for g in map(json.loads, f) if "update_norm" in g]
+                if not gens:
+                    raise StudyError(f"{arm}/metrics.jsonl.gz: no generation with update_norm")
+                norms = [g["update_norm"] for g in gens]
+                per_seed.append({"seed": seed, "law": law, "sigma0": gens[0]["sigma"],
+                                 "generations": len(gens), "mean_update_norm": sum(norms) / len(norms),
+                                 "path": sum(norms)})
+            if not per_seed:
+                continue
+            law = per_seed[0]["law"]
+            means = [s["mean_update_norm"] for s in per_seed]
+            out.append({"task": task, "method": m, "law": law, "variance": LAW_VARIANCE[law],
+                        "n": len(per_seed), "sigma0": per_seed[0]["sigma0"],
+                        "perturbation_sd": per_seed[0]["sigma0"] * math.sqrt(LAW_VARIANCE[law]),
+                        "mean_update_norm": sum(means) / len(means),
+                        "update_norm_range": [min(means), max(means)],
+                        "mean_path": sum(s["path"] for s in per_seed) / len(per_seed),
+                        "per_seed": per_seed})
+    return out
+
+
+def steps_markdown(study, summary):
+    """steps.md: each ES law's effective step, stated (perturbation sd) and measured (update norm)."""
+    text = [f"Study commit {study['study_commit'][:12]}. Each ES arm's effective step: its law's "
+            "variance Var(u), the perturbation's sd per parameter at generation 0 (sigma_0 x "
+            "sqrt(Var(u))), and the measured L2 norm of the center's update per generation "
+            "(mean over generations, then over seeds, with the seeds' range), and its sum over the "
+            "refinement (path). Equal Var(u) isolates the law's shape from its step size.", "",
+            "| task | arm | seeds | Var(u) | perturbation sd | update norm per generation | path |",
+            "|---|---|---|---|---|---|---|"]
+    for e in summary:
+        lo, hi = e["update_norm_range"]
+        text.append(f"| {e['task']} | {METHOD_NAMES.get(e['method'], e['method'])} | {e['n']} | "
+                    f"{e['variance']:.4f} | {e['perturbation_sd']:.5f} | {e['mean_update_norm']:.3f} "
+                    f"({lo:.3f}-{hi:.3f}) | {e['mean_path']:.2f} |")
     return "\n".join(text) + "\n"
 
 

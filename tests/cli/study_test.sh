@@ -107,7 +107,7 @@ assert lines and all("generation" in json.loads(l) for l in lines)
 compared = list(csv.DictReader(open(study / "results-compared.csv")))
 assert sorted(r["method"] for r in compared) == ["ppo", "tdes"], compared
 PY
-for f in runs.md changes.md stats.json stats.md stats-sampled.md stats-all-pairs.md headline.md headline-sampled.md \
+for f in runs.md changes.md steps.md stats.json stats.md stats-sampled.md stats-all-pairs.md headline.md headline-sampled.md \
          figures/performance_profiles.png figures/changes.png figures/learning_curves_reach.png figures/learning_curves_lift_cube.svg; do
   [[ -s $study/$f ]] || fail "missing report file $f"
 done
@@ -137,6 +137,21 @@ a = out[0]["selected"]
 assert out[0]["n"] == 3 and abs(a["mean"] - 0.1) < 1e-12 and a["raised"] == 2 and a["lowered"] == 1, out
 assert -0.1 - 1e-9 <= a["ci"][0] < 0.1 < a["ci"][1] <= 0.3 + 1e-9, a
 assert out[0]["last"]["per_seed"] == [0.1 - 0.1, 0.3 - 0.1, -0.1 - 0.1] and out[1]["selected"]["ci"] is None
+PY
+# steps.json: the ES arm's effective step is its metrics' update norms and its law's variance
+/usr/bin/python3 - "$study" <<'PY' || fail "steps.json is not the ES arm's steps: $(cat "$study/steps.md")"
+import gzip, json, math, sys
+from pathlib import Path
+study = Path(sys.argv[1])
+steps = json.load(open(study / "steps.json"))
+assert [(e["task"], e["method"], e["law"], e["n"]) for e in steps] == [("reach", "tdes", "tdes", 1)], steps
+e = steps[0]
+gens = [g for g in map(json.loads, gzip.open(study / "reach/seed0/tdes/metrics.jsonl.gz", "rt"))]
+norms = [g["update_norm"] for g in gens]
+assert abs(e["variance"] - 1 / 6) < 1e-12 and e["sigma0"] == gens[0]["sigma"], e
+assert abs(e["perturbation_sd"] - gens[0]["sigma"] / math.sqrt(6)) < 1e-12, e
+assert abs(e["mean_update_norm"] - sum(norms) / len(norms)) < 1e-12 and abs(e["mean_path"] - sum(norms)) < 1e-12, e
+assert e["per_seed"][0]["generations"] == len(gens) > 0, e
 PY
 
 # a rerun skips every committed piece, with no run folder left
