@@ -273,7 +273,7 @@ def metrics_file(folder):
 
 
 STUDY_ARMS = (("ppo", "PPO continued"), ("tdes", "TD-ES"), ("gaussian", "Gaussian ES"),
-              ("gaussian_matched", "matched Gaussian ES"))
+              ("gaussian_matched", "matched Gaussian ES"), ("uniform", "uniform ES"))
 
 
 def plot_study_curves(pieces, stem):

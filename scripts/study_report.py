@@ -225,6 +225,51 @@ def changes_markdown(study, summary):
     return "\n".join(text) + "\n"
 
 
+def pair_differences(study, rows):
+    """Per task and pair of arms (each pair once, in the study's arm order), over the seeds where
+    both were compared: the per-seed difference of mean-action test success (selected policies,
+    the same test episodes), its mean with a 95% percentile-bootstrap interval over seeds, its
+    sample SD, and the smallest mean difference the seeds resolve, 2.8 x SD / sqrt(n) (two-sided
+    5%, 80% power; none for fewer than two seeds)."""
+    out = []
+    methods = study["methods"]
+    for task in study["tasks"]:
+        success = {(r["method"], r["seed"]): r["success_rate"] for r in rows
+                   if r["task"] == task and r["status"] == COMPARED and r["method"] != HANDOFF}
+        for i, x in enumerate(methods):
+            for y in methods[i + 1:]:
+                seeds = [s for m, s in success if m == x and (y, s) in success]
+                if not seeds:
+                    continue
+                d = [success[(x, s)] - success[(y, s)] for s in seeds]
+                n = len(d)
+                mean = sum(d) / n
+                sd = math.sqrt(sum((v - mean) ** 2 for v in d) / (n - 1)) if n > 1 else None
+                out.append({"task": task, "x": x, "y": y, "n": n, "seeds": seeds, "per_seed": d,
+                            "mean": mean, "ci": list(bootstrap_mean_ci(d)) if n > 1 else None,
+                            "sd": sd, "resolvable": 2.8 * sd / math.sqrt(n) if n > 1 else None,
+                            "x_higher": sum(v > 0 for v in d), "y_higher": sum(v < 0 for v in d)})
+    return out
+
+
+def differences_markdown(study, summary):
+    """differences.md: every pair of arms, the mean per-seed difference and what the seeds resolve."""
+    text = [f"Study commit {study['study_commit'][:12]}. Difference of mean-action test success "
+            "between two arms refined from the same handoff (selected policies, the same test "
+            "episodes), per seed, then averaged over seeds with a 95% percentile-bootstrap interval; "
+            "its SD over seeds, and the smallest mean difference these seeds resolve, 2.8 x SD / "
+            "sqrt(n) (two-sided 5%, 80% power); then on how many seeds each arm was higher.", "",
+            "| task | X | Y | seeds | mean X - Y (95% CI) | SD | resolvable | X higher / Y higher |",
+            "|---|---|---|---|---|---|---|---|"]
+    for e in summary:
+        ci = "" if e["ci"] is None else f" ({e['ci'][0]:+.3f} to {e['ci'][1]:+.3f})"
+        sd = "-" if e["sd"] is None else f"{e['sd']:.3f}"
+        res = "-" if e["resolvable"] is None else f"{e['resolvable']:.3f}"
+        text.append(f"| {e['task']} | {METHOD_NAMES.get(e['x'], e['x'])} | {METHOD_NAMES.get(e['y'], e['y'])} "
+                    f"| {e['n']} | {e['mean']:+.3f}{ci} | {sd} | {res} | {e['x_higher']} / {e['y_higher']} |")
+    return "\n".join(text) + "\n"
+
+
 # Var(u) of each ES law's base sample (docs/es.md): candidates are theta +- sigma u, so a
 # coordinate's perturbation has sd sigma x sqrt(Var(u)), and with rank scores a generation's step
 # (es.learning_rate x g, g = 1/(m sigma) sum (s+ - s-) u) scales with sqrt(Var(u)) too

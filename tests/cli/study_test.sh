@@ -107,7 +107,7 @@ assert lines and all("generation" in json.loads(l) for l in lines)
 compared = list(csv.DictReader(open(study / "results-compared.csv")))
 assert sorted(r["method"] for r in compared) == ["ppo", "tdes"], compared
 PY
-for f in runs.md changes.md steps.md stats.json stats.md stats-sampled.md stats-all-pairs.md headline.md headline-sampled.md \
+for f in runs.md changes.md differences.md steps.md stats.json stats.md stats-sampled.md stats-all-pairs.md headline.md headline-sampled.md \
          figures/performance_profiles.png figures/changes.png figures/learning_curves_reach.png figures/learning_curves_lift_cube.svg; do
   [[ -s $study/$f ]] || fail "missing report file $f"
 done
@@ -137,6 +137,30 @@ a = out[0]["selected"]
 assert out[0]["n"] == 3 and abs(a["mean"] - 0.1) < 1e-12 and a["raised"] == 2 and a["lowered"] == 1, out
 assert -0.1 - 1e-9 <= a["ci"][0] < 0.1 < a["ci"][1] <= 0.3 + 1e-9, a
 assert out[0]["last"]["per_seed"] == [0.1 - 0.1, 0.3 - 0.1, -0.1 - 0.1] and out[1]["selected"]["ci"] is None
+PY
+# differences.json: the pair's per-seed difference is results.csv's; on synthetic rows the SD and
+# the resolvable difference follow their formulas, and seeds missing an arm are left out
+/usr/bin/python3 - "$study" "$src/scripts" <<'PY' || fail "differences.json is not the arms' differences: $(cat "$study/differences.md")"
+import csv, json, math, sys
+from pathlib import Path
+study = Path(sys.argv[1])
+sys.path.insert(0, sys.argv[2])
+import study_report
+rows = {r["method"]: r for r in csv.DictReader(open(study / "results.csv")) if r["task"] == "reach"}
+d = json.load(open(study / "differences.json"))
+assert [(e["task"], e["x"], e["y"], e["n"]) for e in d] == [("reach", "ppo", "tdes", 1)], d
+want = float(rows["ppo"]["success_rate"]) - float(rows["tdes"]["success_rate"])
+assert abs(d[0]["per_seed"][0] - want) < 1e-6 and d[0]["sd"] is None and d[0]["resolvable"] is None, d
+fake = [{"task": "t", "method": m, "seed": s, "status": "compared", "success_rate": v}
+        for m, s, v in (("a", 0, 0.5), ("a", 1, 0.7), ("a", 2, 0.9), ("b", 0, 0.4), ("b", 1, 0.7),
+                        ("b", 2, 0.6), ("c", 0, 0.1))]
+out = study_report.pair_differences({"tasks": ["t"], "methods": ["a", "b", "c"]}, fake)
+ab = out[0]
+assert [(e["x"], e["y"], e["n"]) for e in out] == [("a", "b", 3), ("a", "c", 1), ("b", "c", 1)], out
+assert [round(v, 12) for v in ab["per_seed"]] == [0.1, 0.0, 0.3] and abs(ab["mean"] - 0.4 / 3) < 1e-12, ab
+sd = math.sqrt(sum((v - 0.4 / 3) ** 2 for v in (0.1, 0.0, 0.3)) / 2)
+assert abs(ab["sd"] - sd) < 1e-12 and abs(ab["resolvable"] - 2.8 * sd / math.sqrt(3)) < 1e-12, ab
+assert ab["x_higher"] == 2 and ab["y_higher"] == 0 and ab["ci"][0] <= ab["mean"] <= ab["ci"][1], ab
 PY
 # steps.json: the ES arm's effective step is its metrics' update norms and its law's variance
 /usr/bin/python3 - "$study" <<'PY' || fail "steps.json is not the ES arm's steps: $(cat "$study/steps.md")"
