@@ -1,10 +1,15 @@
 #include "tdes/es/policy_fitness.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
+#include "address_limit.h"
 #include "tdes/core/error.h"
 #include "tdes/core/rng.h"
 #include "tdes/env/registry.h"
@@ -151,6 +156,35 @@ TEST(PolicyFitness, RejectsAPolicyOfAnotherShape) {
   EXPECT_THROW(PolicyFitness(f.task, f.model, wrong, {}), UsageError);
   EXPECT_THROW(PolicyFitness(f.task, f.model, SmallReachPolicy(1), {.episodes_per_candidate = 0}),
                UsageError);
+}
+
+// the threads' policy copies are checked against the memory budget before any is made: a policy
+// of 4.3M parameters is 34 MB, two copies for each of 64 threads 4.4 GB, past the 1.1 GB budget of
+// a process limited to 2 GB of address space (a crafted checkpoint died of bad_alloc here)
+TEST(PolicyFitness, ThreadCopiesPastTheMemoryLimitAreRefused) {
+  ReachFixture f;
+  const TaskSpec& spec = f.task.spec;
+  const Policy big(spec.obs_dim, spec.action_dim, {2048, 2048}, Activation::kElu, {1.0}, false,
+                   10.0);
+  EXPECT_NO_THROW(PolicyFitness(f.task, f.model, big, {.threads = 1}));
+  const auto refused_under_a_limit = [&] {
+    rlimit limit{};
+    limit.rlim_cur = limit.rlim_max = rlim_t{2} << 30;
+    setrlimit(RLIMIT_AS, &limit);
+    try {
+      PolicyFitness fitness(f.task, f.model, big, {.threads = 64});
+    } catch (const UsageError& e) {
+      const bool named = std::string(e.what()).find(
+                             "ES with 64 threads (two copies of the 4270087-parameter policy "
+                             "each) needs about 4.4 GB, more than the 1.1 GB") == 0;
+      if (!named) std::fputs(e.what(), stderr);
+      std::_Exit(named ? 3 : 4);
+    }
+    std::_Exit(5);
+  };
+  if (!kAddressSanitizer) {
+    EXPECT_EXIT(refused_under_a_limit(), ::testing::ExitedWithCode(3), "");
+  }
 }
 
 }  // namespace

@@ -11,26 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "address_limit.h"
 #include "tdes/core/error.h"
 #include "tdes/es/perturbation.h"
 #include "tdes/eval/evaluate.h"
 
 namespace tdes {
 namespace {
-
-// AddressSanitizer reserves terabytes of address space at start, so under it no address-space
-// limit can be set; the cases that need one run in the default build
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
 
 std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
   try {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tdes/core/error.h"
+#include "tdes/core/resources.h"
 
 namespace tdes {
 
@@ -39,6 +40,10 @@ PolicyFitness::PolicyFitness(const TaskEntry& task, SharedModel model, const Pol
   }
   const int threads = options_.threads > 0 ? options_.threads : omp_get_max_threads();
   options_.threads = threads;
+  // each thread perturbs its own two copies of the policy (theta + eps and theta - eps)
+  RequireMemory(2.0 * threads * 8.0 * static_cast<double>(policy.num_parameters()),
+                "ES with " + std::to_string(threads) + " threads (two copies of the " +
+                    std::to_string(policy.num_parameters()) + "-parameter policy each)");
   for (int i = 0; i < threads; ++i) {
     auto w = std::make_unique<Worker>();
     w->env = task.make(model);
