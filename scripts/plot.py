@@ -336,10 +336,12 @@ def plot_study_curves(pieces, stem):
     for k in range(len(pieces), rows * cols):
         axes[k // cols][k % cols].axis("off")
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7, frameon=False,
-               bbox_to_anchor=(0.5, -0.02 - 0.03 * ((len(labels) + 2) // 3)))
+    # the title and the legend keep the same distance in inches at any number of panel rows
+    height = fig.get_figheight()
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=7, frameon=False,
+               bbox_to_anchor=(0.5, -0.1 / height))
     fig.suptitle("Learning curves per seed (dotted: handoff; x: env steps)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.22 / height))
     save(fig, stem)
 
 
