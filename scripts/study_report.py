@@ -292,8 +292,11 @@ def step_summary(study_dir, study):
                 law = load(arm / "summary.json").get("method")
                 if law not in LAW_VARIANCE:
                     break  # PPO continued, or a law without a fixed variance
-                with gzip.open(arm / "metrics.jsonl.gz", "rt") as f:
-                    gens = [g for g in map(json.loads, f) if "update_norm" in g]
+                try:
+                    with gzip.open(arm / "metrics.jsonl.gz", "rt") as f:
+                        gens = [g for g in map(json.loads, f) if "update_norm" in g]
+                except (OSError, EOFError, json.JSONDecodeError) as e:
+                    raise StudyError(f"cannot read {arm}/metrics.jsonl.gz: {e}")
                 if not gens:
                     raise StudyError(f"{arm}/metrics.jsonl.gz: no generation with update_norm")
                 norms = [g["update_norm"] for g in gens]

@@ -191,6 +191,16 @@ grep -q "reach seed 0: committed in" "$tmp/second.log" || fail "the rerun did no
   || { cat "$tmp/report.log"; fail "--report-only failed"; }
 (cd "$study" && sha256sum -c --quiet "$tmp/before") || fail "--report-only changed the report"
 
+# an unreadable arm's metrics is refused before any report file is written
+cp "$study/reach/seed0/tdes/metrics.jsonl.gz" "$tmp/metrics.gz"
+printf 'not gzip' > "$study/reach/seed0/tdes/metrics.jsonl.gz"
+rc=0
+"$src/scripts/sweep" --study "$study" --report-only --build "$build" > "$tmp/corrupt.log" 2>&1 || rc=$?
+[[ $rc -eq 2 ]] && grep -q "cannot read .*tdes/metrics.jsonl.gz" "$tmp/corrupt.log" \
+  || fail "a corrupt metrics file was not refused (rc $rc): $(cat "$tmp/corrupt.log")"
+(cd "$study" && sha256sum -c --quiet "$tmp/before") || fail "a refused report rewrote its files"
+cp "$tmp/metrics.gz" "$study/reach/seed0/tdes/metrics.jsonl.gz"
+
 # a row from another build is refused by the report, naming it
 /usr/bin/python3 - "$study/reach/seed0/tdes/summary.json" <<'PY'
 import json, sys
