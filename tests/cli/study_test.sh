@@ -184,12 +184,15 @@ run_sweep --commit > "$tmp/second.log" 2>&1 || { cat "$tmp/second.log"; fail "th
 grep -q "reach seed 0: committed in" "$tmp/second.log" || fail "the rerun did not skip: $(cat "$tmp/second.log")"
 [[ ! -e $tmp/scratch/reach ]] || fail "the rerun ran a committed piece"
 
-# --report-only from the committed folder alone: the same bytes
-(cd "$study" && find . -type f ! -name '*.gz' ! -name '*.json' -newer study.json | sort | xargs sha256sum) > "$tmp/before"
-[[ -s $tmp/before ]] || fail "no report files to compare"
-"$src/scripts/sweep" --study "$study" --report-only --build "$build" > "$tmp/report.log" 2>&1 \
+# --report-only from the committed folder alone, moved to another path as a fresh clone would be:
+# the same bytes, the JSON files included (no machine's path in them)
+(cd "$study" && find . -type f ! -name '*.gz' -newer study.json | sort | xargs sha256sum) > "$tmp/before"
+grep -q 'stats.json$' "$tmp/before" || fail "no report files to compare"
+mkdir "$tmp/elsewhere"
+cp -a "$study" "$tmp/elsewhere/study"
+"$src/scripts/sweep" --study "$tmp/elsewhere/study" --report-only --build "$build" > "$tmp/report.log" 2>&1 \
   || { cat "$tmp/report.log"; fail "--report-only failed"; }
-(cd "$study" && sha256sum -c --quiet "$tmp/before") || fail "--report-only changed the report"
+(cd "$tmp/elsewhere/study" && sha256sum -c --quiet "$tmp/before") || fail "--report-only elsewhere changed the report"
 
 # an unreadable arm's metrics is refused before any report file is written
 cp "$study/reach/seed0/tdes/metrics.jsonl.gz" "$tmp/metrics.gz"
