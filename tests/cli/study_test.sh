@@ -113,6 +113,8 @@ for f in runs.md changes.md differences.md steps.md stats.json stats.md stats-sa
 done
 grep -q "pretraining failures (the cap fired before the criterion): 1 (seeds 0)" "$study/runs.md" \
   || fail "runs.md does not name the pretraining failure: $(cat "$study/runs.md")"
+grep -q "^| reach | 1 | 0 of 1 | " "$study/headline.md" && grep -q "^| lift_cube | 0 | 1 of 1 (seed 0) | - | - | " "$study/headline.md" \
+  || fail "headline.md does not count the pretraining failures: $(cat "$study/headline.md")"
 # changes.json: each arm's per-seed changes are results.csv's, the failure is not among them; with
 # several seeds the mean's bootstrap interval holds the mean (synthetic rows through the same code)
 /usr/bin/python3 - "$study" "$src/scripts" <<'PY' || fail "changes.json is not the arms' changes: $(cat "$study/changes.md")"
