@@ -9,9 +9,11 @@ are given into --out-dir under fixed names.
   runs      --results R.csv                per-run success by task and method (Fig. 6)
   curves    --ppo P.jsonl [--es E.jsonl]   learning curves: PPO then ES on one env-step axis,
             (repeat per seed, in order)    one line per seed, the handoff marked
-  study-curves --piece DIR (repeat)        one panel per study piece (DIR/pretrain, DIR/<arm>):
-                                           a point per PPO iteration and per ES generation, and
-                                           the validation evaluations marked apart
+  study-curves --piece DIR (repeat)        two panels per study piece (DIR/pretrain, DIR/<arm>),
+                                           pretraining and a zoom on the refinement: a point per
+                                           PPO iteration and per ES generation, the validation
+                                           evaluations marked apart, and the test successes of
+                                           the handoff and of each arm's end
   study-changes --changes C.json          per task, each arm's change of test success from its
                                            handoff: a dot per seed (selected policy; a ring for
                                            the last iterate) and the mean with its interval
@@ -276,72 +278,117 @@ STUDY_ARMS = (("ppo", "PPO continued"), ("tdes", "TD-ES"), ("gaussian", "Gaussia
               ("gaussian_matched", "matched Gaussian ES"), ("uniform", "uniform ES"))
 
 
+def test_success(path):
+    """success_rate of a tdes-eval policy JSON, or None when the piece has none (a failure)."""
+    if not os.path.exists(path):
+        return None
+    return need(read_json(path), "success_rate", path)
+
+
 def plot_study_curves(pieces, stem):
-    """One panel per piece: PPO's rolling training success at every iteration (line) and its
-    validation evaluations (circles); after the handoff, PPO continued the same way and each ES
-    arm's mean candidate return per generation (thin line, right axis) with its center's
-    validation success (squares)."""
+    """Two panels per piece. Left, pretraining: PPO's rolling training success at every iteration
+    (line) and its validation evaluations (circles), the handoff dotted. Right, refinement, zoomed
+    on the handoff: PPO's last stretch before it (its slope at the handoff), then PPO continued
+    the same way and each ES arm's center validation (squares) and mean candidate return per
+    generation (thin faint line, right axis); the handoff policy's test success (dashed) and each
+    arm's test success at its end (filled marker), all on one success axis."""
     if not pieces:
         raise InputError("study-curves needs at least one --piece folder")
-    cols = min(3, len(pieces))
+    cols = min(2, len(pieces))
     rows = (len(pieces) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.1 * rows), squeeze=False)
+    height = 3.0 * rows
+    fig = plt.figure(figsize=(7.6 * cols, height))
+    # margins in inches, the same at any number of rows: the title above, the legend below
+    grid = fig.add_gridspec(rows, 2 * cols, width_ratios=[1.0, 1.4] * cols, wspace=0.32, hspace=0.6,
+                            top=1 - 0.6 / height, bottom=0.55 / height)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    legend = {}
+
+    def ppo(ax, lines, c, label, lw=0.9):
+        rolled = [l for l in lines if l.get("rolling_success") is not None]
+        ax.plot([l["env_steps"] / 1e6 for l in rolled], [l["rolling_success"] for l in rolled],
+                color=c, lw=lw, label=f"{label}: rolling training success")
+        ev = [l for l in lines if l.get("eval_success") is not None]
+        ax.plot([l["env_steps"] / 1e6 for l in ev], [l["eval_success"] for l in ev], "o", color=c,
+                ms=3.5, mfc="none", label=f"{label}: validation")
+
     for k, piece in enumerate(pieces):
-        ax = axes[k // cols][k % cols]
+        name = os.path.basename(os.path.normpath(piece))
+        pre_ax = fig.add_subplot(grid[k // cols, 2 * (k % cols)])
+        ref_ax = fig.add_subplot(grid[k // cols, 2 * (k % cols) + 1], sharey=pre_ax)
         pre = metrics_file(os.path.join(piece, "pretrain"))
         if pre is None:
             raise InputError(f"{piece}/pretrain: no metrics.jsonl(.gz)")
         lines = [line for _, line in read_jsonl(pre)]
         handoff = lines[-1]["env_steps"] if lines else 0
-
-        def ppo(lines, c, label):
-            xs = [l["env_steps"] for l in lines if l.get("rolling_success") is not None]
-            ax.plot(xs, [l["rolling_success"] for l in lines if l.get("rolling_success") is not None],
-                    color=c, lw=0.9, label=f"{label}: rolling training success")
-            ev = [l for l in lines if l.get("eval_success") is not None]
-            ax.plot([l["env_steps"] for l in ev], [l["eval_success"] for l in ev], "o", color=c,
-                    ms=3.5, mfc="none", label=f"{label}: validation")
-
-        ppo(lines, "k", "PPO")
+        ppo(pre_ax, lines, "k", "PPO pretraining")
         twin = None
-        for i, (arm, name) in enumerate(STUDY_ARMS):
+        end = handoff
+        finals = []  # (arm's last env step, its test success, color, label)
+        for i, (arm, label) in enumerate(STUDY_ARMS):
             path = metrics_file(os.path.join(piece, arm))
             if path is None:
                 continue
             c = colors[i % len(colors)]
-            arm_lines = [line for _, line in read_jsonl(path)]
+            arm_lines = [line for _, line in read_jsonl(path) if line["env_steps"] > handoff]
+            if arm_lines:
+                end = max(end, arm_lines[-1]["env_steps"])
             if arm == "ppo":
-                ppo([l for l in arm_lines if l["env_steps"] > handoff], c, name)
-                continue
-            ev = [l for l in arm_lines if l.get("center_success") is not None]
-            ax.plot([l["env_steps"] for l in ev], [l["center_success"] for l in ev], "s", color=c,
-                    ms=3.5, mfc="none", label=f"{name}: center validation")
-            fit = [(l["env_steps"], l["mean_fitness"]) for l in arm_lines
-                   if l.get("mean_fitness") is not None]
-            if fit:
-                if twin is None:
-                    twin = ax.twinx()
-                    twin.set_ylabel("mean candidate return", fontsize=7)
-                    twin.tick_params(labelsize=7)
-                twin.plot([x for x, _ in fit], [f for _, f in fit], color=c, lw=0.6, alpha=0.7)
-                ax.plot([], [], color=c, lw=0.6, label=f"{name}: mean candidate return (right)")
-        ax.axvline(handoff, color="grey", ls=":", lw=1)
-        ax.set_title(os.path.basename(os.path.normpath(piece)), fontsize=9)
-        if k % cols == 0:
-            ax.set_ylabel("success rate", fontsize=8)
-        ax.set_ylim(-0.02, 1.02)
-        ax.grid(alpha=0.3)
-        ax.tick_params(labelsize=7)
-    for k in range(len(pieces), rows * cols):
-        axes[k // cols][k % cols].axis("off")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    # the title and the legend keep the same distance in inches at any number of panel rows
-    height = fig.get_figheight()
-    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=7, frameon=False,
-               bbox_to_anchor=(0.5, -0.1 / height))
-    fig.suptitle("Learning curves per seed (dotted: handoff; x: env steps)", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.22 / height))
+                ppo(ref_ax, arm_lines, c, label)
+            else:
+                ev = [l for l in arm_lines if l.get("center_success") is not None]
+                ref_ax.plot([l["env_steps"] / 1e6 for l in ev], [l["center_success"] for l in ev], "s-",
+                            color=c, ms=3.5, mfc="none", lw=0.5, label=f"{label}: center validation")
+                fit = [(l["env_steps"] / 1e6, l["mean_fitness"]) for l in arm_lines
+                       if l.get("mean_fitness") is not None]
+                if fit:
+                    if twin is None:
+                        twin = ref_ax.twinx()
+                        twin.set_ylabel("mean candidate return", fontsize=7)
+                        twin.tick_params(labelsize=7)
+                        # the success axis draws over the returns
+                        ref_ax.set_zorder(twin.get_zorder() + 1)
+                        ref_ax.patch.set_visible(False)
+                    twin.plot([x for x, _ in fit], [f for _, f in fit], color=c, lw=0.5, alpha=0.35)
+                    ref_ax.plot([], [], color=c, lw=0.5, alpha=0.35,
+                                label=f"{label}: mean candidate return (right)")
+            final = test_success(os.path.join(piece, arm, "eval.json"))
+            if final is not None and arm_lines:
+                finals.append((arm_lines[-1]["env_steps"], final, c, label))
+        # the zoom starts as far before the handoff as refinement runs after it
+        start = handoff - (end - handoff)
+        ppo(ref_ax, [l for l in lines if l["env_steps"] >= start], "k", "PPO pretraining")
+        # the arms end together: their test markers step right, one marker width apart
+        for j, (x, final, c, label) in enumerate(finals):
+            ref_ax.plot([(x + j * 0.025 * (end - handoff)) / 1e6], [final], "D", color=c, ms=5,
+                        mec="k", mew=0.4, label=f"{label}: test success at its end")
+        handoff_test = test_success(os.path.join(piece, "pretrain", "handoff-eval.json"))
+        if handoff_test is not None:
+            ref_ax.hlines(handoff_test, handoff / 1e6, end / 1e6, color="grey", ls="--", lw=0.8,
+                          label="handoff policy: test success")
+        for ax in (pre_ax, ref_ax):
+            ax.axvline(handoff / 1e6, color="grey", ls=":", lw=1)
+            ax.grid(alpha=0.3)
+            ax.tick_params(labelsize=7)
+        if end == handoff:  # a pretraining failure: no arm ran
+            ref_ax.text(0.5, 0.5, "not refined\n(pretraining failure)", transform=ref_ax.transAxes,
+                        ha="center", va="center", fontsize=8, color="grey")
+        else:
+            ref_ax.set_xlim(start / 1e6, (end + (0.03 + 0.025 * len(finals)) * (end - handoff)) / 1e6)
+            pre_ax.axvspan(start / 1e6, handoff / 1e6, color="grey", alpha=0.12, lw=0)
+        pre_ax.set_title(f"{name}: pretraining", fontsize=9)
+        ref_ax.set_title(f"{name}: refinement (zoom)", fontsize=9)
+        ref_ax.tick_params(labelleft=False)
+        pre_ax.set_ylabel("success rate", fontsize=8) if k % cols == 0 else None
+        pre_ax.set_ylim(-0.02, 1.02)
+        for ax in (pre_ax, ref_ax):
+            ax.set_xlabel("env steps (M)", fontsize=7)
+            for h, l in zip(*ax.get_legend_handles_labels()):
+                legend.setdefault(l, h)
+    fig.legend(list(legend.values()), list(legend.keys()), loc="upper center", ncol=4, fontsize=7,
+               frameon=False, bbox_to_anchor=(0.5, 0.0))
+    fig.suptitle("Learning curves per seed (dotted: handoff; shaded: the stretch the zoom repeats)",
+                 fontsize=10, y=1 - 0.15 / height)
     save(fig, stem)
 
 

@@ -49,6 +49,17 @@ done
   { echo "FAIL curves PPO only"; fail=1; }
 [[ -s $tmp/one/curves.png && -s $tmp/one/curves.svg ]] || { echo "FAIL curves files"; fail=1; }
 
+# study curves of a committed study piece (pretraining, four arms, their test evaluations) and of
+# a pretraining failure (no arm)
+piece=$src/docs/results/study/open_drawer/seed0
+mkdir -p "$tmp/failed/seed9"
+cp -r "$piece/pretrain" "$tmp/failed/seed9/"
+"$py" "$plot" study-curves --piece "$piece" --piece "$tmp/failed/seed9" --out "$tmp/one/study" >/dev/null ||
+  { echo "FAIL study-curves"; fail=1; }
+[[ -s $tmp/one/study.png && -s $tmp/one/study.svg ]] || { echo "FAIL study-curves files"; fail=1; }
+grep -q "test success at its end" "$tmp/one/study.svg" && grep -q "pretraining failure" "$tmp/one/study.svg" ||
+  { echo "FAIL study-curves draws no arm's test success or no failure panel"; fail=1; }
+
 # bad inputs: exit 2, one line
 expect_bad() {
   local name=$1 want=$2
@@ -72,6 +83,10 @@ expect_bad mismatch "2 --ppo files but 1 --es files" curves --ppo "$data/ppo_met
 printf '{"generation": 0, "env_steps": 10, "sigma": 0.01}\n' >"$tmp/local_es.jsonl"
 expect_bad stage_local "ES env_steps must count the whole pipeline" curves \
   --ppo "$data/ppo_metrics_seed0.jsonl" --es "$tmp/local_es.jsonl" --out "$tmp/x"
+
+expect_bad no_pretrain "$tmp/failed/pretrain: no metrics.jsonl(.gz)" study-curves --piece "$tmp/failed" --out "$tmp/x"
+echo '{}' >"$tmp/failed/seed9/pretrain/handoff-eval.json"
+expect_bad no_success "missing 'success_rate'" study-curves --piece "$tmp/failed/seed9" --out "$tmp/x"
 
 [[ $fail -eq 0 ]] && echo "plot.py: all checks passed"
 exit $fail
