@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "tdes/core/error.h"
@@ -86,6 +87,40 @@ TEST_F(ExportFolder, ForceNeverReplacesTheWorkingDirectory) {
   fs::current_path(cwd);
   EXPECT_NE(dot.find("working directory"), std::string::npos) << dot;
   EXPECT_NE(parent.find("working directory"), std::string::npos) << parent;
+}
+
+// the replace judges the folder again after moving it aside: one that changed since the check
+// (another process, a user) is put back as it was, never deleted
+TEST_F(ExportFolder, AFolderThatChangedSinceTheCheckIsPutBackNotDeleted) {
+  Write(root_ / "out" / "policy.onnx", "old onnx");
+  Write(root_ / "out" / "policy.json", R"({"format": "tdes-policy-export"})");
+  ASSERT_EQ(ErrorOf(root_ / "out", true), "");
+  Write(root_ / "out" / "results.csv", "a user's file");  // after the check
+  try {
+    WriteExportFolder(root_ / "out", "new onnx", "{}");
+    ADD_FAILURE() << "replaced a folder holding a user's file";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("changed during the export"), std::string::npos)
+        << e.what();
+  }
+  std::ifstream kept(root_ / "out" / "results.csv");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "a user's file");
+  std::ifstream onnx(root_ / "out" / "policy.onnx");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(onnx), {}), "old onnx");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(root_)) entries += e.path().filename() != "out";
+  EXPECT_EQ(entries, 0) << "staging folders left behind";
+}
+
+TEST_F(ExportFolder, AnExportFolderIsReplacedWhole) {
+  Write(root_ / "out" / "policy.onnx", "old onnx");
+  Write(root_ / "out" / "policy.json", R"({"format": "tdes-policy-export"})");
+  WriteExportFolder(root_ / "out", "new onnx", R"({"format": "tdes-policy-export"})");
+  std::ifstream onnx(root_ / "out" / "policy.onnx");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(onnx), {}), "new onnx");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(root_)) entries += e.path().filename() != "out";
+  EXPECT_EQ(entries, 0) << "staging folders left behind";
 }
 
 }  // namespace

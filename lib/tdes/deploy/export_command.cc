@@ -66,34 +66,6 @@ std::string FileSize(const fs::path& path) {
   return ec ? "?" : std::to_string(bytes);
 }
 
-// writes both files into a hidden sibling of out, then puts it in out's place
-void WriteExportFolder(const fs::path& out, const std::string& onnx, const std::string& metadata) {
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  const fs::path staging = parent / (".tdes-export-" + std::to_string(::getpid()));
-  const fs::path aside = staging.string() + ".old";
-  std::error_code ec;
-  if (!fs::create_directory(staging, ec) || ec) {
-    throw RuntimeError("cannot create " + staging.string() + ": " +
-                       (ec ? ec.message() : "it exists"));
-  }
-  bool moved_aside = false;
-  try {
-    WriteFileAtomic(staging / kExportOnnxFile, onnx);
-    WriteFileAtomic(staging / kExportMetadataFile, metadata);
-    if (fs::exists(fs::symlink_status(out))) {
-      fs::rename(out, aside);
-      moved_aside = true;
-    }
-    fs::rename(staging, out);
-  } catch (const std::exception& e) {
-    if (moved_aside) fs::rename(aside, out, ec);
-    fs::remove_all(staging, ec);
-    if (dynamic_cast<const RuntimeError*>(&e) != nullptr) throw;
-    throw RuntimeError("cannot write " + out.string() + ": " + e.what());
-  }
-  if (moved_aside) fs::remove_all(aside, ec);
-}
-
 }  // namespace
 
 void CheckExportFolder(const fs::path& given, bool force) {
@@ -127,6 +99,41 @@ void CheckExportFolder(const fs::path& given, bool force) {
     throw UsageError(name + ": holds files an export did not write (--force replaces only a " +
                      "folder of policy.onnx and a tdes-eval export policy.json)");
   }
+}
+
+void WriteExportFolder(const fs::path& out, const std::string& onnx, const std::string& metadata) {
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  const fs::path staging = parent / (".tdes-export-" + std::to_string(::getpid()));
+  const fs::path aside = staging.string() + ".old";
+  std::error_code ec;
+  if (!fs::create_directory(staging, ec) || ec) {
+    throw RuntimeError("cannot create " + staging.string() + ": " +
+                       (ec ? ec.message() : "it exists"));
+  }
+  bool moved_aside = false;
+  try {
+    WriteFileAtomic(staging / kExportOnnxFile, onnx);
+    WriteFileAtomic(staging / kExportMetadataFile, metadata);
+    if (fs::exists(fs::symlink_status(out))) {
+      fs::rename(out, aside);
+      moved_aside = true;
+      // out may have changed since CheckExportFolder: what was moved aside is judged again, under
+      // a name only this process uses, before anything can delete it
+      if (fs::is_symlink(fs::symlink_status(aside)) || !fs::is_directory(aside) ||
+          !IsExportFolder(aside)) {
+        throw RuntimeError(out.string() +
+                           " changed during the export and now holds files an export did not "
+                           "write; it is left as it was");
+      }
+    }
+    fs::rename(staging, out);
+  } catch (const std::exception& e) {
+    if (moved_aside) fs::rename(aside, out, ec);
+    fs::remove_all(staging, ec);
+    if (dynamic_cast<const RuntimeError*>(&e) != nullptr) throw;
+    throw RuntimeError("cannot write " + out.string() + ": " + e.what());
+  }
+  if (moved_aside) fs::remove_all(aside, ec);
 }
 
 int RunExportCommand(const ExportCommand& command) {

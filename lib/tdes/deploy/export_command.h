@@ -8,8 +8,10 @@
 //   files, a link, the working directory or one of its ancestors.
 // Both files are written (WriteFileAtomic) into a hidden folder beside DIR, .tdes-export-<pid>,
 // which is then renamed to DIR; a replaced DIR is first renamed aside (.tdes-export-<pid>.old),
-// put back if the rename fails, and removed once the new folder is in place. A failure removes
-// what the export wrote, so DIR is either the old folder or the whole new one.
+// judged again under that name (a DIR that changed since the check into anything but an export
+// folder is put back untouched and the export fails), put back if the rename fails, and removed
+// once the new folder is in place. A failure removes what the export wrote, so DIR is either the
+// old folder or the whole new one.
 #pragma once
 
 #include <filesystem>
@@ -28,6 +30,11 @@ struct ExportCommand {
 
 // UsageError unless `out` may be written by an export under the rules above.
 void CheckExportFolder(const std::filesystem::path& out, bool force);
+
+// Writes `onnx` and `metadata` as out/policy.onnx and out/policy.json the way described above
+// (RuntimeError when it cannot, out as it was).
+void WriteExportFolder(const std::filesystem::path& out, const std::string& onnx,
+                       const std::string& metadata);
 
 // Loads and checks the checkpoint, writes the folder, prints one line naming what it wrote.
 int RunExportCommand(const ExportCommand& command);
