@@ -278,7 +278,7 @@ STUDY_ARMS = (("ppo", "PPO continued"), ("tdes", "TD-ES"), ("gaussian", "Gaussia
               ("gaussian_matched", "matched Gaussian ES"), ("uniform", "uniform ES"))
 
 
-def test_success(path):
+def read_test_success(path):
     """success_rate of a tdes-eval policy JSON, or None when the piece has none (a failure)."""
     if not os.path.exists(path):
         return None
@@ -352,7 +352,7 @@ def plot_study_curves(pieces, stem):
                     twin.plot([x for x, _ in fit], [f for _, f in fit], color=c, lw=0.5, alpha=0.35)
                     ref_ax.plot([], [], color=c, lw=0.5, alpha=0.35,
                                 label=f"{label}: mean candidate return (right)")
-            final = test_success(os.path.join(piece, arm, "eval.json"))
+            final = read_test_success(os.path.join(piece, arm, "eval.json"))
             if final is not None and arm_lines:
                 finals.append((arm_lines[-1]["env_steps"], final, c, label))
         # the zoom starts as far before the handoff as refinement runs after it
@@ -362,7 +362,7 @@ def plot_study_curves(pieces, stem):
         for j, (x, final, c, label) in enumerate(finals):
             ref_ax.plot([(x + j * 0.025 * (end - handoff)) / 1e6], [final], "D", color=c, ms=5,
                         mec="k", mew=0.4, label=f"{label}: test success at its end")
-        handoff_test = test_success(os.path.join(piece, "pretrain", "handoff-eval.json"))
+        handoff_test = read_test_success(os.path.join(piece, "pretrain", "handoff-eval.json"))
         if handoff_test is not None:
             ref_ax.hlines(handoff_test, handoff / 1e6, end / 1e6, color="grey", ls="--", lw=0.8,
                           label="handoff policy: test success")
@@ -379,7 +379,8 @@ def plot_study_curves(pieces, stem):
         pre_ax.set_title(f"{name}: pretraining", fontsize=9)
         ref_ax.set_title(f"{name}: refinement (zoom)", fontsize=9)
         ref_ax.tick_params(labelleft=False)
-        pre_ax.set_ylabel("success rate", fontsize=8) if k % cols == 0 else None
+        if k % cols == 0:
+            pre_ax.set_ylabel("success rate", fontsize=8)
         pre_ax.set_ylim(-0.02, 1.02)
         for ax in (pre_ax, ref_ax):
             ax.set_xlabel("env steps (M)", fontsize=7)
