@@ -180,6 +180,7 @@ def plot_runs(results_path, stem):
         ax.grid(axis="y", alpha=0.3)
     axes[0][0].set_ylabel("success rate per run")
     fig.suptitle("Per-run success (dots: runs; bar: mean ± std)")
+    fig.tight_layout()  # the title clear of the panels' titles
     save(fig, stem)
 
 
