@@ -356,35 +356,39 @@ def plot_study_curves(pieces, stem):
             final = read_test_success(os.path.join(piece, arm, "eval.json"))
             if final is not None and arm_lines:
                 finals.append((arm_lines[-1]["env_steps"], final, c, label))
-        # the zoom starts as far before the handoff as refinement runs after it
-        start = handoff - (end - handoff)
-        ppo(ref_ax, [l for l in lines if l["env_steps"] >= start], "k", "PPO pretraining")
-        # the arms end together: their test markers step right, one marker width apart
-        for j, (x, final, c, label) in enumerate(finals):
-            ref_ax.plot([(x + j * 0.025 * (end - handoff)) / 1e6], [final], "D", color=c, ms=5,
-                        mec="k", mew=0.4, label=f"{label}: test success at its end")
-        handoff_test = read_test_success(os.path.join(piece, "pretrain", "handoff-eval.json"))
-        if handoff_test is not None:
-            ref_ax.hlines(handoff_test, handoff / 1e6, end / 1e6, color="grey", ls="--", lw=0.8,
-                          label="handoff policy: test success")
+        failed = end == handoff  # a pretraining failure: the cap fired, no arm ran
         for ax in (pre_ax, ref_ax):
-            ax.axvline(handoff / 1e6, color="grey", ls=":", lw=1)
             ax.grid(alpha=0.3)
             ax.tick_params(labelsize=7)
-        if end == handoff:  # a pretraining failure: no arm ran
+        pre_ax.axvline(handoff / 1e6, color="grey", ls=":", lw=1)
+        if failed:
             ref_ax.text(0.5, 0.5, "not refined\n(pretraining failure)", transform=ref_ax.transAxes,
                         ha="center", va="center", fontsize=8, color="grey")
+            ref_ax.tick_params(labelbottom=False)
         else:
+            # the zoom starts as far before the handoff as refinement runs after it
+            start = handoff - (end - handoff)
+            ppo(ref_ax, [l for l in lines if l["env_steps"] >= start], "k", "PPO pretraining")
+            ref_ax.axvline(handoff / 1e6, color="grey", ls=":", lw=1)
+            # the arms end together: their test markers step right, one marker width apart
+            for j, (x, final, c, label) in enumerate(finals):
+                ref_ax.plot([(x + j * 0.025 * (end - handoff)) / 1e6], [final], "D", color=c, ms=5,
+                            mec="k", mew=0.4, label=f"{label}: test success at its end")
+            handoff_test = read_test_success(os.path.join(piece, "pretrain", "handoff-eval.json"))
+            if handoff_test is not None:
+                ref_ax.hlines(handoff_test, handoff / 1e6, end / 1e6, color="grey", ls="--", lw=0.8,
+                              label="handoff policy: test success")
             ref_ax.set_xlim(start / 1e6, (end + (0.03 + 0.025 * len(finals)) * (end - handoff)) / 1e6)
+            ref_ax.set_xlabel("env steps (M)", fontsize=7)
             pre_ax.axvspan(start / 1e6, handoff / 1e6, color="grey", alpha=0.12, lw=0)
-        pre_ax.set_title(f"{name}: pretraining", fontsize=9)
+        pre_ax.set_title(f"{name}: pretraining" + (" (the cap fired)" if failed else ""), fontsize=9)
         ref_ax.set_title(f"{name}: refinement (zoom)", fontsize=9)
         ref_ax.tick_params(labelleft=False)
         if k % cols == 0:
             pre_ax.set_ylabel("success rate", fontsize=8)
         pre_ax.set_ylim(-0.02, 1.02)
+        pre_ax.set_xlabel("env steps (M)", fontsize=7)
         for ax in (pre_ax, ref_ax):
-            ax.set_xlabel("env steps (M)", fontsize=7)
             for h, l in zip(*ax.get_legend_handles_labels()):
                 legend.setdefault(l, h)
     fig.legend(list(legend.values()), list(legend.keys()), loc="upper center", ncol=4, fontsize=7,

@@ -85,8 +85,10 @@ expect_bad stage_local "ES env_steps must count the whole pipeline" curves \
   --ppo "$data/ppo_metrics_seed0.jsonl" --es "$tmp/local_es.jsonl" --out "$tmp/x"
 
 expect_bad no_pretrain "$tmp/failed/pretrain: no metrics.jsonl(.gz)" study-curves --piece "$tmp/failed" --out "$tmp/x"
-echo '{}' >"$tmp/failed/seed9/pretrain/handoff-eval.json"
-expect_bad no_success "missing 'success_rate'" study-curves --piece "$tmp/failed/seed9" --out "$tmp/x"
+cp -r "$piece" "$tmp/broken"
+echo '{}' >"$tmp/broken/tdes/eval.json"
+expect_bad no_success "$tmp/broken/tdes/eval.json: missing 'success_rate'" study-curves --piece "$tmp/broken" \
+  --out "$tmp/x"
 
 [[ $fail -eq 0 ]] && echo "plot.py: all checks passed"
 exit $fail
