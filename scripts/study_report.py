@@ -28,6 +28,15 @@ COLUMNS = ["task", "method", "seed", "success_rate", "success_rate_sampled", "su
            "wall_seconds"]
 
 
+# results.csv: per task, seed and method (the handoff's row first) its test success with mean and
+# with sampled actions, its change from the handoff's with the paired 95% half-width, the last
+# iterate's; env_steps (cumulative) and refine_env_steps (past the handoff); the test episodes;
+# the selection rule and where it chose; status (compared or pretraining_failure); the handoff's
+# env step, what fired, whether the criterion did, its test success both ways; the revision and
+# instruction set of the binaries; wall_seconds, the row's own wall time (the handoff's: the
+# pretraining's; PPO continued's: what it adds past the handoff, as it resumes the same run).
+
+
 class StudyError(Exception):
     """A committed study that cannot be reported as it is (one line: what and where)."""
 
@@ -104,6 +113,11 @@ def collect(study_dir, study):
             last = load(last_path) if last_path.exists() else ev
             steps = summary.get("ppo_env_steps", 0) + summary.get("es_env_steps", 0)
             sel = summary.get("select", {})
+            # PPO continued resumes the pretraining run, whose clock it carries on: its own cost is
+            # what it adds to the handoff's
+            wall = summary.get("wall_seconds")
+            if wall is not None and summary.get("method") == "ppo":
+                wall -= pre["wall_seconds"]
             rows.append({**common, "method": arm, "success_rate": ev["success_rate"],
                          "success_rate_sampled": ev_s["success_rate"],
                          "success_any_rate": ev["success_any_rate"], "mean_return": ev["mean_return"],
@@ -117,7 +131,7 @@ def collect(study_dir, study):
                          "env_steps": steps, "refine_env_steps": steps - pre["ppo_env_steps"],
                          "select": sel.get("rule", "last"),
                          "select_at": sel.get("generation", sel.get("iteration", "")),
-                         "wall_seconds": summary.get("wall_seconds", "")})
+                         "wall_seconds": "" if wall is None else wall})
     return rows
 
 

@@ -97,6 +97,11 @@ for arm in ("ppo", "tdes"):
     # the same fixed refinement budget from the same handoff, up to one PPO batch (8 x 24)
     assert 3000 - 192 < int(r["refine_env_steps"]) <= 3000, r
     assert r["handoff_env_steps"] == h["env_steps"] and r["source_revision"] and r["build_isa"], r
+    # each row's own wall time: PPO continued carries the pretraining's clock on, less the handoff's
+    wall = json.load(open(study / "reach/seed0" / arm / "summary.json"))["wall_seconds"]
+    pre_wall = json.load(open(study / "reach/seed0/pretrain/summary.json"))["wall_seconds"]
+    own = wall - pre_wall if arm == "ppo" else wall
+    assert abs(float(r["wall_seconds"]) - own) < 1e-5 and 0 < own < wall + 1e-9, (r, wall, pre_wall)
     ev = json.load(open(study / "reach/seed0" / arm / "eval.json"))
     assert abs(float(r["success_rate"]) - ev["success_rate"]) < 1e-6 and ev["episodes"] == 6
     sampled = json.load(open(study / "reach/seed0" / arm / "eval-sampled.json"))
