@@ -459,5 +459,47 @@ TEST(RunTraining, SelectBestValidationKeepsTheBestEvaluatedPolicy) {
   EXPECT_THROW(ParseConfig(ConfigToYaml(c), "test", {}, CheckTaskConfig), UsageError);
 }
 
+nlohmann::json Summary(const fs::path& run) {
+  std::ifstream s(run / "summary.json");
+  return nlohmann::json::parse(s);
+}
+
+// A selecting run interrupted before its first evaluation and resumed selects what it would have
+// uninterrupted: the policy it resumes from is no candidate (here no evaluation falls within the
+// budget, so neither run selects and final.ckpt is the last iterate).
+TEST(RunTraining, AnInterruptedSelectingRunKeepsItsOwnCandidates) {
+  Config c = Tiny();
+  c.ppo.eval_every = 100;
+  c.eval.episodes = 4;
+  c.ppo.select = "best_validation";
+  const fs::path a = Fresh("select_straight"), b = Fresh("select_interrupted");
+  Train(c, a);
+  ASSERT_TRUE(Train(c, b, false, 3).interrupted);
+  Train(c, b, /*resume=*/true);
+  EXPECT_EQ(Bytes(a / "checkpoints/final.ckpt"), Bytes(b / "checkpoints/final.ckpt"));
+  EXPECT_FALSE(fs::exists(b / "checkpoints/best.ckpt"));
+  EXPECT_EQ(Summary(b)["select"], Summary(a)["select"]);
+  EXPECT_TRUE(Summary(b)["select"]["validation_success"].is_null());
+}
+
+// The PPO-only arm: a run stopped at its handoff and resumed with the handoff off offers the
+// handoff policy for selection, as ES offers its generation-0 center.
+TEST(RunTraining, AContinuedHandoffOffersItsStartingPolicy) {
+  Config c = Tiny(8 * 24 * 10);
+  c.ppo.eval_every = 100;
+  c.eval.episodes = 4;
+  c.ppo.select = "best_validation";
+  c.budget.handoff.enabled = true;
+  c.budget.handoff.success_rate = 0.0;
+  c.budget.handoff.max_fraction = 0.5;  // 5 iterations
+  const fs::path out = Fresh("select_continued");
+  ASSERT_EQ(Train(c, out).reason, StopReason::kMaxFraction);
+  c.budget.handoff.enabled = false;
+  EXPECT_EQ(Train(c, out, /*resume=*/true).iterations, 10);
+  EXPECT_EQ(Summary(out)["select"]["iteration"], 5);
+  EXPECT_FALSE(Summary(out)["select"]["validation_success"].is_null());
+  EXPECT_EQ(LoadCheckpoint(out / "checkpoints/final.ckpt", "reach").schedule.iteration, 5);
+}
+
 }  // namespace
 }  // namespace tdes

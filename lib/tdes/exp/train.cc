@@ -123,8 +123,28 @@ void CheckResumedBudget(const Config& cfg, const HandoffTracker& tracker, std::i
   }
 }
 
-// the run's latest.ckpt, checked against the requested config
-Checkpoint LoadTrainResume(const fs::path& latest, const Config& cfg) {
+// A resumed run's latest.ckpt, checked against the requested config, and whether the policy it
+// starts from competes for selection (ppo.select = best_validation, nothing selected yet).
+struct TrainResume {
+  Checkpoint checkpoint;
+  bool starting_policy_competes = false;
+};
+
+// The starting policy competes where the stored run did not select (selection starts at the
+// resume) or had stopped, at its handoff or budget (the resumed run goes on from the stored run's
+// end, as the PPO-only arm goes on from the handoff whose policy ES's generation-0 center is). A
+// selecting run resumed after an interruption keeps its own candidates: uninterrupted, it never
+// evaluated the policy it was interrupted at.
+bool StartingPolicyCompetes(const Checkpoint& c, const Config& stored) {
+  if (stored.ppo.select != "best_validation") return true;
+  HandoffTracker stored_tracker(stored.budget);
+  if (c.state.contains("handoff")) stored_tracker.FromJson(c.state["handoff"]);
+  const std::int64_t batch =
+      static_cast<std::int64_t>(stored.env.num_envs) * stored.ppo.steps_per_env;
+  return stored_tracker.Check(c.env_steps.ppo, batch) != StopReason::kNone;
+}
+
+TrainResume LoadTrainResume(const fs::path& latest, const Config& cfg) {
   Checkpoint c = LoadCheckpoint(latest, cfg.task);
   RequireResumableBuild(c, "--resume: " + latest.string());
   if (c.lineage.stage != "ppo") {
@@ -142,7 +162,8 @@ Checkpoint LoadTrainResume(const fs::path& latest, const Config& cfg) {
   // another thread count is fine: envs draw from their own streams and every reduction runs in
   // a fixed chunk order, so results do not depend on it (test
   // RunTraining.ThreadCountDoesNotChangeTheResult)
-  return c;
+  const bool competes = StartingPolicyCompetes(c, stored);
+  return {std::move(c), competes};
 }
 
 std::string ProgressMessage(const PpoIterationStats& s, const HandoffTracker& tracker, double rate,
@@ -205,10 +226,12 @@ class TrainingRun {
         eval_model_(cfg_.ppo.eval_every > 0 ? LoadTaskModel(task_) : nullptr),
         eval_options_(ValidationEvalOptions(cfg_)) {}
 
-  void Restore(const Checkpoint& c) {
+  void Restore(const TrainResume& r) {
+    const Checkpoint& c = r.checkpoint;
     trainer_.Restore(c);
     if (c.state.contains("handoff")) tracker_.FromJson(c.state["handoff"]);
     if (select_best_) best_ = ValidationBest::FromJson(c.state.value("select", json(nullptr)));
+    starting_policy_competes_ = r.starting_policy_competes;
   }
 
   void Save(const fs::path& path) {
@@ -225,10 +248,10 @@ class TrainingRun {
     return EvaluateMeanActions(task_, eval_model_, trainer_.policy(), eval_options_);
   }
 
-  // a run that starts from a trained policy (the PPO-only arm resuming at the handoff) lets that
-  // policy compete for selection, as ES's generation-0 center does
+  // a resumed run whose starting policy competes (StartingPolicyCompetes: the PPO-only arm
+  // resuming at the handoff) offers it for selection, as ES offers its generation-0 center
   void OfferStartingPolicy() {
-    if (!select_best_ || !best_.empty() || trainer_.iteration() == 0) return;
+    if (!select_best_ || !best_.empty() || !starting_policy_competes_) return;
     const EvalResult e = Evaluate();
     spdlog::info("iteration {} policy: eval success {} return {}", trainer_.iteration(),
                  Fixed(e.success_rate, 3), Fixed(e.mean_return, 3));
@@ -280,6 +303,7 @@ class TrainingRun {
   PpoTrainer& trainer_;
   RunDriver& driver_;
   const bool select_best_;
+  bool starting_policy_competes_ = false;  // set by Restore
   ValidationBest best_;  // with select_best_: the best periodic evaluation, saved as best.ckpt
   const TaskEntry& task_;
   const SharedModel eval_model_;
@@ -298,8 +322,8 @@ TrainResult RunTraining(const TrainOptions& options) {
   HandoffTracker tracker(cfg.budget);
   const std::int64_t batch = static_cast<std::int64_t>(cfg.env.num_envs) * cfg.ppo.steps_per_env;
   CheckTrainBudget(cfg, tracker, batch);
-  const Checkpoint resume_from = o.resume ? LoadTrainResume(driver.latest(), cfg) : Checkpoint{};
-  if (o.resume) CheckResumedBudget(cfg, tracker, resume_from.env_steps.ppo);
+  const TrainResume resume_from = o.resume ? LoadTrainResume(driver.latest(), cfg) : TrainResume{};
+  if (o.resume) CheckResumedBudget(cfg, tracker, resume_from.checkpoint.env_steps.ppo);
 
   // everything the run needs is built and validated before its folder is touched
   PpoTrainer trainer(cfg, cfg.threads, tracker.ppo_budget());
