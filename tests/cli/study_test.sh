@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/sweep --study end to end at a tiny budget: a study folder in a git repository of its own,
 # two pieces (reach hands off on its criterion and is compared; lift_cube's cap fires first: a
-# pretraining failure), each piece committed compact the moment it lands, a rerun that skips the
+# pretraining failure), each piece committed compact the moment it lands with the report of the
+# pieces so far and the docs' generated blocks of it (not a doc being edited), a rerun that skips the
 # committed pieces, --report-only from the committed folder alone regenerating every table and
 # figure byte for byte, and the refusals (another build's binaries or rows).
 # Usage: study_test.sh <build_dir> <source_dir>
@@ -68,12 +69,32 @@ run_sweep --commit > "$tmp/wrong.log" 2>&1 || rc=$?
 [[ ! -e $tmp/scratch/reach ]] || fail "a refused study started a run"
 
 write_study "$revision"
-git -C "$tmp/repo" add study/study.json
+# the repository's docs carry the headline as a generated block; docs/results.md is being edited
+mkdir -p "$tmp/repo/docs"
+printf '# Study\n<!-- generated from study/headline.md -->\n<!-- end generated -->\n' > "$tmp/repo/README.md"
+cp "$tmp/repo/README.md" "$tmp/repo/docs/results.md"
+git -C "$tmp/repo" add study/study.json README.md docs/results.md
 git -C "$tmp/repo" commit -q -m protocol
-run_sweep --commit -j 2 > "$tmp/first.log" 2>&1 || { cat "$tmp/first.log"; fail "the study failed"; }
+echo "a line being written" >> "$tmp/repo/docs/results.md"
+cp "$tmp/repo/docs/results.md" "$tmp/edited"
+run_sweep --commit -j 2 --report-build "$build" > "$tmp/first.log" 2>&1 || { cat "$tmp/first.log"; fail "the study failed"; }
 # each piece is its own commit, compact: no checkpoint, metrics gzip-compressed
 [[ $(git -C "$tmp/repo" log --oneline | grep -c "study: ") -eq 2 ]] || fail "not one commit per piece: $(git -C "$tmp/repo" log --oneline)"
-[[ -z $(git -C "$tmp/repo" status --porcelain study/reach study/lift_cube) ]] || fail "a piece left uncommitted files"
+[[ -z $(git -C "$tmp/repo" status --porcelain study README.md) ]] || fail "a piece or its report left uncommitted files: $(git -C "$tmp/repo" status --porcelain)"
+# each commit's report holds exactly the pieces of that commit, and the README its headline
+for c in $(git -C "$tmp/repo" log --format=%h --grep "^study: "); do
+  pieces=$(git -C "$tmp/repo" ls-tree -r --name-only "$c" study | sed -n 's|^study/\([a-z_]*\)/seed0/piece.json$|\1|p' | sort)
+  reported=$(git -C "$tmp/repo" show "$c:study/results.csv" | tail -n +2 | cut -d, -f1 | sort -u)
+  [[ -n $pieces && $pieces == "$reported" ]] || fail "commit $c reports '$reported' but holds the pieces '$pieces'"
+  # a study of only pretraining failures has no headline yet, and its README no block to fill
+  git -C "$tmp/repo" show "$c:study/headline.md" > "$tmp/headline" 2>/dev/null || : > "$tmp/headline"
+  git -C "$tmp/repo" show "$c:README.md" | sed '1,2d;$d' | cmp -s - "$tmp/headline" \
+    || fail "commit $c: README.md's block is not its headline.md"
+done
+git -C "$tmp/repo" show HEAD:README.md | grep -q "^| reach | 1 | 0 of 1 | " || fail "the last commit's README has no headline"
+# a doc with changes of its own is neither filled nor committed, and the log says so
+cmp -s "$tmp/repo/docs/results.md" "$tmp/edited" || fail "the sweep wrote into a doc being edited"
+grep -q "docs/results.md has uncommitted changes" "$tmp/first.log" || fail "the stale doc was not named: $(cat "$tmp/first.log")"
 [[ -z $(find "$study" -name '*.ckpt') ]] || fail "a checkpoint was committed"
 for f in reach/seed0/piece.json reach/seed0/pretrain/metrics.jsonl.gz reach/seed0/tdes/eval-sampled.json \
          reach/seed0/ppo/eval.json lift_cube/seed0/piece.json lift_cube/seed0/pretrain/handoff-eval-sampled.json; do
