@@ -148,4 +148,22 @@ wait "$pid" || rc=$?
 [[ ! -e $tmp/stopped/reach/seed0/pretrain/summary.json ]] || fail "the interrupted run finished"
 [[ ! -e $tmp/stopped/reach/seed1 ]] || fail "a run started after the interrupt"
 grep -q "interrupted" "$tmp/stopped/logs/reach-seed0-pretrain.log" || fail "the run did not see the signal"
+# a selecting pretraining run cut off before its first validation is started over (tdes-train
+# --force): resumed, the study commit's binaries let the policy it stopped at compete for selection;
+# one cut off after a validation is resumed (a finished run without its summary stands in for both)
+for every in 1000 1; do
+  run=$tmp/restart$every/reach/seed0/pretrain
+  mkdir -p "$(dirname "$run")"
+  "$build/tdes-train" --config "$src/configs/smoke/reach.yaml" --set ppo.select=best_validation \
+    --set ppo.eval_every=$every --out "$run" --seed 0 --threads 1 --log-level warn > /dev/null 2>&1 \
+    || fail "the pretraining run (eval_every $every) failed"
+  rm "$run/summary.json"
+  "$src/scripts/sweep" --tasks reach --seeds 0 --methods ppo --smoke --select best_validation \
+    --set ppo.eval_every=$every --out "$tmp/restart$every" --build "$build" --threads 1 \
+    > "$tmp/restart$every.log" 2>&1 || { cat "$tmp/restart$every.log"; fail "the sweep over a cut-off run failed"; }
+  [[ -s $run/summary.json ]] || fail "the cut-off run did not finish (eval_every $every)"
+  want=--resume; ((every == 1000)) && want=--force
+  grep '^\$ .*/tdes-train ' "$tmp/restart$every/logs/reach-seed0-pretrain.log" | tail -n 1 | grep -q -- " $want" \
+    || fail "eval_every $every: the cut-off run was not continued with $want: $(grep '^\$ ' "$tmp/restart$every/logs/reach-seed0-pretrain.log")"
+done
 echo "sweep_test: ok"
